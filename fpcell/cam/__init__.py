@@ -1,0 +1,1 @@
+"""CAM (fp-path): part mesh loading and checks, course generators, resampling, task frames."""

@@ -1,0 +1,397 @@
+"""The cell model: robot, positioner, placements, placement head, part, fixtures, environment,
+controller — loaded and validated from ``cells/<name>/cell.yaml`` (docs/cell-format.md).
+
+All values inside are SI (m, rad, rad/s, rad/s², rad/s³); poses are (4, 4) ``T_a_b`` arrays.
+"""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fpcell.cell.shapes import Shape, read_shape
+from fpcell.core.digest import digest_bytes
+from fpcell.core.errors import ConfigError
+from fpcell.core.fields import Fields
+from fpcell.config.loader import read_yaml
+
+SCHEMA = "fpcell.cell/1"
+CELLS_DIR = Path(__file__).resolve().parents[2] / "cells"
+KUKA_AXES = tuple(f"E{i}" for i in range(1, 7))
+ABB_AXES = tuple(f"eax_{c}" for c in "abcdef")
+
+
+@dataclass(frozen=True)
+class AxisLimits:
+    """Per-axis limits, arrays of shape (J,): position (rad; ±inf for endless axes),
+    velocity (rad/s), acceleration (rad/s²), jerk (rad/s³)."""
+
+    names: tuple[str, ...]
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    jerk: np.ndarray
+    endless: np.ndarray
+
+    def within(self, q: np.ndarray, tol: float = 0.0) -> np.ndarray:
+        """(…, J) joint values → (…,) True where every axis is inside its range (NaN is outside)."""
+        q = np.asarray(q)
+        return np.all((q >= self.lower - tol) & (q <= self.upper + tol), axis=-1)
+
+
+@dataclass(frozen=True)
+class Controller:
+    """How model joint values become controller values: ``c = sign·q + offset`` (per robot
+    joint); ABB parallel-linkage robots also couple axis 3 to axis 2 (``j23_coupled``)."""
+
+    brand: str
+    sign: np.ndarray
+    offset: np.ndarray
+    j23_coupled: bool
+    external_axes: tuple[str, ...]
+    mechanical_unit: str | None
+
+
+@dataclass(frozen=True)
+class Tool:
+    """Placement head: ``T_flange_tcp`` (TCP z into the part, x along the course), shapes in the
+    flange frame: ``body`` must never touch the part, ``roller`` touches it by design."""
+
+    T_flange_tcp: np.ndarray
+    body: tuple[Shape, ...]
+    roller: tuple[Shape, ...]
+    lay_down_width: float
+
+
+@dataclass(frozen=True)
+class Part:
+    """The part mesh file, its unit scale to metres and its mounting ``T_pflange_part``."""
+
+    mesh_file: Path
+    scale: float
+    T_pflange_part: np.ndarray
+
+
+@dataclass(frozen=True)
+class Mechanism:
+    """A robot or positioner: its chain from base to flange, limits and link collision shapes.
+
+    ``link_shapes[k]`` are the shapes carried by chain frame k (0 = base, k = after joint k),
+    each already expressed in that frame.
+    """
+
+    model: str
+    urdf_file: Path
+    chain: object  # fpcell.kinematics.chain.Chain
+    limits: AxisLimits
+    link_names: tuple[tuple[str, ...], ...]
+    link_shapes: tuple[tuple[Shape, ...], ...]
+
+
+@dataclass(frozen=True)
+class Robot(Mechanism):
+    """The robot arm; ``kinematics`` is the analytic model (OPW or planar 2R parameters)."""
+
+    kinematics: object = None
+    kinematics_type: str = "opw"
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """Analytic FK: joint values (N, J) → flange poses T_rbase_flange (N, 4, 4)."""
+        if self.kinematics_type == "opw":
+            from fpcell.kinematics import opw
+            return opw.fk(self.kinematics, q)
+        from fpcell.kinematics import planar2r
+        return planar2r.fk(self.kinematics.l1, self.kinematics.l2, q)
+
+    def ik(self, T_rbase_flange: np.ndarray) -> np.ndarray:
+        """Analytic IK: flange poses (N, 4, 4) → joint values (N, B, J), NaN rows for missing
+        branches (B = 8 for OPW, 2 for planar 2R, which uses only the position)."""
+        if self.kinematics_type == "opw":
+            from fpcell.kinematics import opw
+            return opw.ik(self.kinematics, T_rbase_flange)
+        from fpcell.kinematics import planar2r
+        return planar2r.ik(self.kinematics.l1, self.kinematics.l2, np.asarray(T_rbase_flange)[:, :3, 3])
+
+
+@dataclass(frozen=True)
+class Cell:
+    """A whole cell as loaded from its directory; ``digest`` covers every file it reads."""
+
+    name: str
+    directory: Path
+    description: str
+    robot: Robot
+    positioner: Mechanism
+    T_world_robot: np.ndarray
+    T_world_positioner: np.ndarray
+    tool: Tool
+    part: Part
+    fixtures: tuple[Shape, ...]
+    environment: tuple[Shape, ...]
+    controller: Controller
+    process_file: Path | None
+    digest: str
+    assumptions: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Robot joints then positioner axes, as used in trajectories."""
+        return self.robot.limits.names + self.positioner.limits.names
+
+
+def resolve_cell_dir(name_or_path: str | Path) -> Path:
+    """A cell directory from a path (directory or its cell.yaml) or a reference cell name."""
+    p = Path(name_or_path)
+    if p.is_file() and p.name == "cell.yaml":
+        return p.parent
+    if p.is_dir():
+        return p
+    if (CELLS_DIR / str(name_or_path)).is_dir():
+        return CELLS_DIR / str(name_or_path)
+    known = ", ".join(sorted(d.name for d in CELLS_DIR.iterdir() if (d / "cell.yaml").is_file())) \
+        if CELLS_DIR.is_dir() else "none"
+    raise ConfigError(f"{name_or_path}: no such cell directory or reference cell (reference cells: {known})")
+
+
+@dataclass(frozen=True)
+class Planar2RParams:
+    """Planar 2R arm in the XY plane of its base: link lengths l1, l2 (m)."""
+
+    l1: float
+    l2: float
+
+
+def load_cell(name_or_path: str | Path) -> Cell:
+    """Load and validate a cell; every problem is a one-line ``ConfigError`` naming file and key."""
+    directory = resolve_cell_dir(name_or_path)
+    cell_file = directory / "cell.yaml"
+    source = str(cell_file)
+    f = Fields(read_yaml(cell_file), source)
+    schema = f.string("schema")
+    if schema != SCHEMA:
+        f.fail(f"schema {schema!r} is not supported (expected {SCHEMA!r})", "schema")
+    assumptions: list[str] = []
+    _collect_assumptions(f.data, "", assumptions)
+    files = [cell_file]
+
+    robot = _read_robot(f.sub("robot"), directory, files)
+    positioner = _read_positioner(f.sub("positioner"), directory, files)
+    pl = f.sub("placements")
+    T_world_robot, T_world_positioner = pl.pose("T_world_robot"), pl.pose("T_world_positioner")
+    pl.done()
+    tool = _read_tool(f.sub("tool"), directory, files)
+    part = _read_part(f.sub("part"), directory, files)
+    fixtures = tuple(read_shape(s, directory) for s in f.items("fixtures", []))
+    environment = tuple(read_shape(s, directory) for s in f.items("environment", []))
+    for shape in fixtures + environment + tool.body + tool.roller:
+        if shape.mesh_file is not None:
+            files.append(shape.mesh_file)
+    controller = _read_controller(f.sub("controller"), robot, positioner)
+    process_file = directory / "process.yaml"
+    if process_file.is_file():
+        files.append(process_file)
+    else:
+        process_file = None
+    cell = Cell(
+        name=f.string("name"), directory=directory, description=f.string("description", ""),
+        robot=robot, positioner=positioner, T_world_robot=T_world_robot,
+        T_world_positioner=T_world_positioner, tool=tool, part=part, fixtures=fixtures,
+        environment=environment, controller=controller, process_file=process_file,
+        digest=_digest_files(directory, files), assumptions=tuple(assumptions))
+    f.done()
+    return cell
+
+
+def _read_mechanism(f: Fields, directory: Path, files: list[Path], joints_key: str):
+    """URDF chain + per-axis limits (checked against the URDF) + link shapes of a robot or positioner."""
+    from fpcell.cell.urdf import chain_between, load_urdf
+    from fpcell.kinematics.chain import Chain
+
+    urdf_file = directory / f.string("urdf")
+    files.append(urdf_file)
+    urdf = load_urdf(urdf_file)
+    base, tip = f.string("base_link"), f.string("flange_link")
+    path_joints = chain_between(urdf, base, tip)
+    chain = Chain.from_urdf_joints(path_joints)
+    by_name = {j.name: j for j in path_joints}
+    entries = f.items(joints_key)
+    if [e.string("joint") for e in entries] != list(chain.joint_names):
+        f.fail(f"expected one entry per moving joint of {urdf_file.name} from {base} to {tip}, in order: "
+               f"{', '.join(chain.joint_names)}", joints_key)
+    lower, upper, vel, acc, jerk, endless = [], [], [], [], [], []
+    for e in entries:
+        j = by_name[e.string("joint")]
+        is_endless = e.boolean("endless", False)
+        if is_endless:
+            lo, hi = -np.inf, np.inf
+            if e.has("lower_deg") or e.has("upper_deg"):
+                e.fail("an endless axis has no lower_deg/upper_deg")
+        else:
+            lo, hi = np.radians(e.number("lower_deg")), np.radians(e.number("upper_deg"))
+            if not lo < hi:
+                e.fail(f"expected lower_deg < upper_deg, got {np.degrees(lo):g} and {np.degrees(hi):g}")
+            if j.type == "continuous" or j.lower is None or j.upper is None or \
+                    abs(j.lower - lo) > 1e-6 or abs(j.upper - hi) > 1e-6:
+                e.fail(f"limits {np.degrees(lo):g}..{np.degrees(hi):g} deg differ from {urdf_file.name} "
+                       f"joint '{j.name}' ({_deg_range(j)}); make them equal")
+        lower.append(lo)
+        upper.append(hi)
+        endless.append(is_endless)
+        vel.append(np.radians(e.number("velocity_deg_s", positive=True)))
+        acc.append(np.radians(e.number("acceleration_deg_s2", positive=True)))
+        jerk.append(np.radians(e.number("jerk_deg_s3", positive=True)))
+        e.done()
+    limits = AxisLimits(chain.joint_names, *(np.array(v, dtype=float) for v in (lower, upper, vel, acc, jerk)),
+                        np.array(endless, dtype=bool))
+    n_frames = chain.n_joints + 1
+    names: list[list[str]] = [[] for _ in range(n_frames)]
+    shapes: list[list[Shape]] = [[] for _ in range(n_frames)]
+    for link, k, T_frame_link in zip(chain.link_names, chain.link_frame, chain.T_frame_link):
+        names[k].append(link)
+        for i, s in enumerate(urdf.collisions.get(link, ())):
+            mesh = Path(s.mesh) if s.mesh else None
+            size = (s.size[0],) if s.kind == "mesh" else s.size
+            shapes[k].append(Shape(f"{link}/{i}", s.kind, size, T_frame_link @ s.T_link_shape, mesh))
+    return dict(model=f.string("model"), urdf_file=urdf_file, chain=chain, limits=limits,
+                link_names=tuple(tuple(n) for n in names), link_shapes=tuple(tuple(s) for s in shapes))
+
+
+def _deg_range(j) -> str:
+    if j.lower is None or j.upper is None:
+        return "no limits"
+    return f"{np.degrees(j.lower):g}..{np.degrees(j.upper):g} deg"
+
+
+def _read_robot(f: Fields, directory: Path, files: list[Path]) -> Robot:
+    mech = _read_mechanism(f, directory, files, "joints")
+    k = f.sub("kinematics")
+    kind = k.string("type", choices=("opw", "planar2r"))
+    if kind == "opw":
+        from fpcell.kinematics.opw import OPWParams
+
+        if mech["chain"].n_joints != 6:
+            k.fail(f"an OPW robot has 6 joints, the URDF chain has {mech['chain'].n_joints}")
+        signs = k.vector("sign_corrections", 6)
+        if not np.all(np.abs(signs) == 1):
+            k.fail(f"expected +1 or -1 per joint, got {signs.tolist()}", "sign_corrections")
+        params = OPWParams(*(k.number(f"{n}_m") for n in ("a1", "a2", "b", "c1", "c2", "c3", "c4")),
+                           offsets=tuple(np.radians(k.vector("offsets_deg", 6))), signs=tuple(signs))
+    else:
+        if mech["chain"].n_joints != 2:
+            k.fail(f"a planar 2R arm has 2 joints, the URDF chain has {mech['chain'].n_joints}")
+        params = Planar2RParams(k.number("l1_m", positive=True), k.number("l2_m", positive=True))
+    k.done()
+    robot = Robot(**mech, kinematics=params, kinematics_type=kind)
+    _check_kinematics_against_urdf(robot, k)
+    f.done()
+    return robot
+
+
+KINEMATICS_CHECK_SAMPLES = 64
+KINEMATICS_CHECK_TOL = 1e-9  # m, and rad for the orientation
+
+
+def urdf_deviation(robot: Robot, samples: int = KINEMATICS_CHECK_SAMPLES) -> tuple[float, float, np.ndarray]:
+    """Largest flange difference between the analytic model and the URDF chain on seeded random
+    joint vectors within the limits: (metres, radians, the worst joint vector (J,) in rad).
+    A planar 2R model is compared in position within its plane only."""
+    from fpcell.core.se3 import pose_error
+
+    rng = np.random.default_rng(0)
+    lo = np.where(np.isfinite(robot.limits.lower), robot.limits.lower, -np.pi)
+    hi = np.where(np.isfinite(robot.limits.upper), robot.limits.upper, np.pi)
+    q = rng.uniform(lo, hi, size=(samples, robot.chain.n_joints))
+    T_urdf, T_model = robot.chain.fk(q), robot.fk(q)
+    if robot.kinematics_type == "planar2r":
+        dp, dr = np.linalg.norm(T_urdf[:, :2, 3] - T_model[:, :2, 3], axis=1), np.zeros(len(q))
+    else:
+        dp, dr = pose_error(T_urdf, T_model)
+    i = int(np.argmax(np.maximum(dp, dr)))
+    return float(dp.max()), float(dr.max()), q[i]
+
+
+def _check_kinematics_against_urdf(robot: Robot, k: Fields) -> None:
+    """The analytic model must reproduce the URDF chain's flange pose."""
+    dp, dr, q = urdf_deviation(robot)
+    if max(dp, dr) > KINEMATICS_CHECK_TOL:
+        k.fail(f"parameters disagree with {robot.urdf_file.name} ({robot.chain.joint_names[0]}…"
+               f"{robot.chain.joint_names[-1]} to the flange link) by {dp * 1e3:.3g} mm / "
+               f"{np.degrees(dr):.3g} deg at q = {np.round(np.degrees(q), 1).tolist()} deg; "
+               "fix the parameters (a2 sign, offsets, sign corrections) or the URDF")
+
+
+def _read_positioner(f: Fields, directory: Path, files: list[Path]) -> Mechanism:
+    mech = _read_mechanism(f, directory, files, "axes")
+    if mech["chain"].n_joints not in (1, 2):
+        f.fail(f"a positioner has 1 or 2 axes, the URDF chain has {mech['chain'].n_joints}", "axes")
+    f.done()
+    return Mechanism(**mech)
+
+
+def _read_tool(f: Fields, directory: Path, files: list[Path]) -> Tool:
+    tool = Tool(
+        T_flange_tcp=f.pose("T_flange_tcp"),
+        body=tuple(read_shape(s, directory) for s in f.items("body")),
+        roller=tuple(read_shape(s, directory) for s in f.items("roller", [])),
+        lay_down_width=f.number("lay_down_width_m", positive=True))
+    f.done()
+    return tool
+
+
+def _read_part(f: Fields, directory: Path, files: list[Path]) -> Part:
+    mesh_file = directory / f.string("mesh")
+    if not mesh_file.is_file():
+        f.fail(f"mesh file {mesh_file} not found", "mesh")
+    files.append(mesh_file)
+    scale = {"m": 1.0, "mm": 1e-3}[f.string("units", choices=("m", "mm"))]
+    part = Part(mesh_file, scale, f.pose("T_pflange_part"))
+    f.done()
+    return part
+
+
+def _read_controller(f: Fields, robot: Robot, positioner: Mechanism) -> Controller:
+    brand = f.string("brand", choices=("kuka", "abb"))
+    n = robot.chain.n_joints
+    rj = f.sub("robot_joints", {})
+    sign = rj.vector("sign", n, [1.0] * n)
+    if not np.all(np.abs(sign) == 1):
+        rj.fail(f"expected +1 or -1 per joint, got {sign.tolist()}", "sign")
+    offset = np.radians(rj.vector("offset_deg", n, [0.0] * n))
+    rj.done()
+    allowed = KUKA_AXES if brand == "kuka" else ABB_AXES
+    raw = f.raw("external_axes")
+    if not isinstance(raw, list) or len(raw) != positioner.chain.n_joints or \
+            any(a not in allowed for a in raw) or len(set(raw)) != len(raw):
+        f.fail(f"expected {positioner.chain.n_joints} distinct names from {', '.join(allowed)} "
+               f"(one per positioner axis), got {raw!r}", "external_axes")
+    axes = tuple(raw)
+    unit = f.string("mechanical_unit", None) if f.has("mechanical_unit") else None
+    if brand == "abb" and unit is None:
+        f.fail("missing (required for ABB: the positioner's mechanical unit, e.g. STN1)", "mechanical_unit")
+    controller = Controller(brand, sign, offset, f.boolean("j23_coupled", False), axes, unit)
+    f.done()
+    return controller
+
+
+def _collect_assumptions(data, where: str, out: list[str]) -> None:
+    """Every ``assumption:`` text in the file, with the key path it annotates."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            path = f"{where}.{key}" if where else str(key)
+            if key == "assumption":
+                out.append(f"{where or '(top)'}: {value}")
+            else:
+                _collect_assumptions(value, path, out)
+    elif isinstance(data, list):
+        for i, value in enumerate(data):
+            _collect_assumptions(value, f"{where}[{i}]", out)
+
+
+def _digest_files(directory: Path, files: list[Path]) -> str:
+    """One digest over the relative names and bytes of every file the cell reads."""
+    parts = []
+    for path in sorted(set(files), key=lambda p: str(p)):
+        rel = str(path.relative_to(directory)) if path.is_relative_to(directory) else str(path)
+        parts.append(rel.encode() + b"\0" + path.read_bytes())
+    return digest_bytes(b"\0\0".join(parts))

@@ -1,0 +1,89 @@
+"""What every fp-* command shares: options, error handling with exit codes, output helpers.
+
+Exit codes (documented in the README): 0 ok, 1 internal error, 2 usage, 3 bad config or cell,
+4 bad or mismatched artefact, 5 infeasible task. A user error prints one line on stderr and
+never a traceback; an internal error prints one line too, and the traceback with ``-v``.
+"""
+
+import functools
+import json
+import sys
+import traceback
+from typing import Any, Callable
+
+import click
+import numpy as np
+
+from fpcell.core.errors import EXIT_INTERNAL, FpcellError
+
+
+def output_option(f: Callable) -> Callable:
+    return click.option("-o", "--output", "output", required=True, metavar="FILE",
+                        help="Output file ('-' for stdout).")(f)
+
+
+def config_options(f: Callable) -> Callable:
+    f = click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE",
+                     help="Override one config key (repeatable).")(f)
+    f = click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
+                     help="YAML config with one section per stage (defaults: configs/default.yaml).")(f)
+    return f
+
+
+def common_options(f: Callable) -> Callable:
+    f = click.option("--json", "as_json", is_flag=True, help="Print a machine-readable summary on stdout.")(f)
+    f = click.option("-q", "--quiet", count=True, help="Less output on stderr.")(f)
+    f = click.option("-v", "--verbose", count=True, help="More output on stderr (tracebacks of internal errors).")(f)
+    return f
+
+
+def reports_errors(prog: str) -> Callable:
+    """Decorator: run a command body, turning errors into one stderr line and an exit code."""
+
+    def wrap(f: Callable) -> Callable:
+        @functools.wraps(f)
+        def run(*args: Any, **kwargs: Any) -> Any:
+            try:
+                return f(*args, **kwargs)
+            except FpcellError as e:
+                click.echo(f"{prog}: error: {e}", err=True)
+                sys.exit(e.exit_code)
+            except KeyboardInterrupt:
+                click.echo(f"{prog}: interrupted", err=True)
+                sys.exit(130)
+            except (click.exceptions.Exit, click.ClickException, SystemExit):
+                raise
+            except Exception as e:  # an internal error: still one line unless -v
+                if kwargs.get("verbose"):
+                    traceback.print_exc()
+                click.echo(f"{prog}: internal error: {type(e).__name__}: {e} (rerun with -v for the "
+                           "traceback and report it)", err=True)
+                sys.exit(EXIT_INTERNAL)
+
+        return run
+
+    return wrap
+
+
+def to_plain(obj: Any) -> Any:
+    """Numpy scalars/arrays inside nested data → plain Python for JSON."""
+    if isinstance(obj, dict):
+        return {str(k): to_plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_plain(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+def echo_json(data: Any) -> None:
+    """Print data as sorted, indented JSON on stdout."""
+    click.echo(json.dumps(to_plain(data), sort_keys=True, indent=2))
+
+
+def progress(message: str, quiet: int = 0) -> None:
+    """A progress line on stderr, only when stderr is a terminal."""
+    if not quiet and sys.stderr.isatty():
+        click.echo(message, err=True)

@@ -1,0 +1,1 @@
+"""Shared foundations: errors and exit codes, SE(3) helpers, digests."""

@@ -1,0 +1,50 @@
+"""Angle wrapping, multi-turn IK variants and joint-limit masks, with a fixed branch layout.
+
+A joint whose range is wider than 2π reaches some targets with q and q ± 2π. ``turn_variants``
+adds those as extra branches. With the M multi-turn joints j_0 < j_1 < … < j_{M−1} and their
+turn offsets k_i ∈ {−1, 0, +1} (variant value q_j + 2π·k_i), base branch b becomes
+
+    b·V + v,   V = 3^M,   v = Σ_i (k_i + 1)·3^(M−1−i)
+
+so v = (V − 1)/2 is the unshifted branch itself and the first multi-turn joint varies slowest.
+Variants cover ranges inside (−3π, 3π] (every robot of the reference tables) when the base
+solutions are wrapped to (−π, π].
+"""
+
+import itertools
+
+import numpy as np
+
+
+def wrap(a):
+    """Angles wrapped to (−π, π] (to one rounding step at the ends)."""
+    return a - 2.0 * np.pi * np.ceil((a - np.pi) / (2.0 * np.pi))
+
+
+def multi_turn_joints(lower, upper) -> np.ndarray:
+    """Indices of the joints whose range upper − lower exceeds 2π."""
+    return np.flatnonzero(np.asarray(upper, dtype=float) - np.asarray(lower, dtype=float) > 2.0 * np.pi)
+
+
+def turn_variants(q, lower, upper) -> np.ndarray:
+    """(N, B, D) joint values → (N, B·V, D) with the ±2π variants of the multi-turn joints.
+
+    ``lower``/``upper`` (D,) are the joint limits (rad); variants outside them are kept (mask them
+    with ``within_limits``) so that the layout does not depend on the values.
+    """
+    q = np.asarray(q, dtype=float)
+    if q.ndim != 3:
+        raise ValueError(f"q must have shape (N, B, D), got {q.shape}")
+    joints = multi_turn_joints(lower, upper)
+    n_var = 3 ** len(joints)
+    turns = np.array(list(itertools.product((-1, 0, 1), repeat=len(joints))), dtype=float)
+    shifts = np.zeros((n_var, q.shape[2]))
+    shifts[:, joints] = 2.0 * np.pi * turns.reshape(n_var, len(joints))
+    out = q[:, :, None, :] + shifts  # (N, B, V, D)
+    return out.reshape(q.shape[0], -1, q.shape[2])
+
+
+def within_limits(q, lower, upper) -> np.ndarray:
+    """(N, B, D) joint values → (N, B) True where every joint is inside [lower, upper] (NaN → False)."""
+    q = np.asarray(q, dtype=float)
+    return np.all((q >= np.asarray(lower)) & (q <= np.asarray(upper)), axis=-1)
