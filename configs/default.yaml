@@ -1,4 +1,18 @@
 # fpcell default configuration: one section per stage (each stage's issue adds its section).
 # A --config file or a cell's process.yaml may set any of these keys (and no others);
 # --set section.key=value overrides one key. Units are in the key names (_deg, _mm, _m, _s).
-{}
+
+path:                           # fp-path: courses and task frames on the part surface
+  point_spacing_mm: 10.0        # arc-length spacing of task points along a course
+  chord_tolerance_mm: 0.1       # extra points where the chord would leave the surface by more
+  course_width_mm: 50.8         # tows × tow width (8 × 6.35 mm); courses are spaced by it
+  min_course_length_mm: 100.0   # shorter courses (edge slivers) are dropped
+  min_steering_radius_mm: 1000.0  # smallest in-plane (geodesic) radius the head can steer
+  steering_check: warn          # warn | error when a course steers tighter than that
+  direction: alternate          # same | alternate: direction of neighbouring courses
+  region:                       # the faces that take plies: normal within [min, max] of `normal`
+    normal: [0.0, 0.0, 1.0]
+    min_angle_deg: 0.0
+    max_angle_deg: 180.0        # 180 = the whole part
+  plies:                        # a ply = angle + method + parameters (see docs/path.md)
+    - {name: ply-0, method: plane, angle_deg: 0.0}

@@ -14,7 +14,7 @@ POSITIONER = """<robot name="positioner">
   <joint name="axis_1" type="revolute"><parent link="base"/><child link="tilt"/>
     <origin xyz="0 0 0.51" rpy="0.1 0 0"/><axis xyz="1 0 0"/><limit lower="-2" upper="2" velocity="1" effort="1"/></joint>
   <joint name="slide" type="prismatic"><parent link="tilt"/><child link="slide"/>
-    <origin xyz="0 0.1 0"/><axis xyz="0 0 2"/><limit lower="0" upper="0.5" velocity="0.2" effort="1"/></joint>
+    <origin xyz="0 0.1 0" rpy="0 0.4 0"/><axis xyz="0 0 2"/><limit lower="0" upper="0.5" velocity="0.2" effort="1"/></joint>
   <joint name="table_mount" type="fixed"><parent link="slide"/><child link="table"/><origin xyz="0 0 0.2" rpy="0 0 0.3"/></joint>
   <joint name="axis_2" type="continuous"><parent link="table"/><child link="flange"/>
     <origin xyz="0 0 0.147"/><axis xyz="0 0 1"/></joint>
@@ -37,7 +37,7 @@ def positioner_chain(positioner_urdf):
 def reference_fk(q):
     """The POSITIONER chain composed by hand."""
     T = se3.from_xyz_rpy([0, 0, 0.51], [0.1, 0, 0]) @ se3.make_T(se3.rot_x(q[0]), [0, 0, 0])
-    T = T @ se3.from_xyz_rpy([0, 0.1, 0], [0, 0, 0]) @ se3.make_T(np.eye(3), [0, 0, q[1]])
+    T = T @ se3.from_xyz_rpy([0, 0.1, 0], [0, 0.4, 0]) @ se3.make_T(np.eye(3), [0, 0, q[1]])
     T = T @ se3.from_xyz_rpy([0, 0, 0.2], [0, 0, 0.3]) @ se3.from_xyz_rpy([0, 0, 0.147], [0, 0, 0])
     return T @ se3.make_T(se3.rot_z(q[2]), [0, 0, 0])
 

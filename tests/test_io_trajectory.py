@@ -396,6 +396,21 @@ def test_refuses_foreign_mcap_without_envelope(tmp_path):
     assert "expected one metadata 'fpcell.envelope', found 0" in one_line_artefact_error(path)
 
 
+def test_refuses_joint_states_with_other_joint_order(tmp_path, monkeypatch):
+    write_message = Writer.write_message
+
+    def reorder_joint_states(self, topic, schema, message, **kw):
+        if topic == trajectory_mcap.JOINT_STATES_TOPIC:
+            message = dict(message, name=message["name"][::-1], position=message["position"][::-1])
+        write_message(self, topic, schema, message, **kw)
+
+    monkeypatch.setattr(Writer, "write_message", reorder_joint_states)
+    path = tmp_path / "plan.mcap"
+    write_trajectory(path, artefact(samples=series(4)))
+    monkeypatch.undo()
+    assert "joint names on /fpcell/joint_states differ" in one_line_artefact_error(path)
+
+
 def test_missing_file_is_a_usage_error(tmp_path):
     with pytest.raises(UsageError, match="missing.mcap: no such file"):
         read_trajectory(tmp_path / "missing.mcap", "plan", 1)

@@ -225,15 +225,16 @@ def test_branch_index_has_fixed_meaning(name):
     np.testing.assert_allclose(t_b[:, 4], -t_a[:, 4], atol=1e-9)
 
 
+@pytest.mark.parametrize("solver", [opw.ik, opw.ik_numpy])
 @pytest.mark.parametrize("name", ROBOT_NAMES)
-def test_wrist_singularity_is_deterministic(name):
+def test_wrist_singularity_is_deterministic(name, solver):
     """θ5 = 0: θ4 = 0 in branches 0–3 and θ4 + θ6 all in θ6; any θ4/θ6 split gives the same answer."""
     params = ROBOTS[name].params
     th = np.array([[0.3, -0.4, 1.6, 0.9, 0.0, -0.4], [0.3, -0.4, 1.6, 0.2, 0.0, 0.3]])  # θ4 + θ6 = 0.5
     q = q_from_theta(params, th)
     T = opw.fk(params, q)
     np.testing.assert_allclose(T[0], T[1], atol=1e-12)
-    Q = opw.ik(params, T)
+    Q = solver(params, T)
     assert_round_trip(params, T, Q)
     np.testing.assert_allclose(Q[0], Q[1], atol=1e-9)
     th_back = opw.internal_angles(params, Q[0, :4])
@@ -260,15 +261,19 @@ def test_unreachable_and_partially_reachable():
         assert_round_trip(params, T[1:], Q[1:])
 
 
-def test_stretched_elbow_pose_is_solved():
-    params = IRB6700
-    psi3 = math.atan2(params.a2, params.c3)
-    q = q_from_theta(params, np.array([[0.2, 0.3, -psi3, 0.5, 0.7, 0.1]]))  # θ3 + ψ3 = 0
-    assert opw_measures(params, q).elbow[0] < 1e-12
+@pytest.mark.parametrize("name", ROBOT_NAMES)
+def test_stretched_and_folded_elbow_poses_are_solved(name):
+    """θ3 + ψ3 ∈ {0, π}: the cosines land on ±1 to rounding and must not be lost."""
+    params = ROBOTS[name].params
+    rng = np.random.default_rng(6)
+    th = rng.uniform(-np.pi, np.pi, (10_000, 6))
+    th[:, 2] = -math.atan2(params.a2, params.c3) + rng.choice([0.0, np.pi], 10_000)
+    q = q_from_theta(params, th)
+    assert opw_measures(params, q).elbow.max() < 1e-12
     T = opw.fk(params, q)
     Q = opw.ik(params, T)
-    assert np.isfinite(Q[0, [0, 1, 4, 5]]).all()
-    assert_round_trip(params, T, Q, tol=1e-7)  # the acos at ±1 loses digits
+    assert np.isfinite(Q[..., 0]).sum(axis=1).min() >= 4
+    assert_round_trip(params, T, Q)
 
 
 # ---- URDF chain, numba kernel vs numpy reference -----------------------------------------
@@ -288,6 +293,8 @@ def test_numba_kernel_equals_numpy_reference(name):
     T[:100, :3, 3] *= 3.0  # some unreachable targets
     Q, Q_ref = opw.ik(params, T), opw.ik_numpy(params, T)
     np.testing.assert_array_equal(np.isnan(Q), np.isnan(Q_ref))
+    for out in (Q, Q_ref):  # wrapped to (−π, π]
+        assert np.nanmin(out) > -np.pi - 1e-15 and np.nanmax(out) <= np.pi + 1e-15
     assert np.isnan(Q[:100]).any() and np.isfinite(Q[100:, 0]).any()
     # equal to rounding where the branch is well conditioned (θ4, θ6 and the acos lose digits
     # near singularities; both still reach the pose there, see the round-trip tests)

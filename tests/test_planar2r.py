@@ -43,6 +43,16 @@ def test_z_ignored_boundary_and_unreachable():
     assert np.isnan(Q[3:]).all()  # too far, too close
 
 
+def test_stretched_and_folded_are_solved():
+    q = np.random.default_rng(1).uniform(-np.pi, np.pi, (10_000, 2))
+    q[:, 1] = np.where(q[:, 1] > 0, 0.0, np.pi)
+    p = planar2r.fk(L1, L2, q)[:, :3, 3]
+    Q = planar2r.ik(L1, L2, p)
+    assert np.isfinite(Q).all()
+    for b in range(2):
+        np.testing.assert_allclose(planar2r.fk(L1, L2, Q[:, b])[:, :3, 3], p, atol=1e-12)
+
+
 def test_shape_errors():
     with pytest.raises(ValueError):
         planar2r.ik(L1, L2, np.zeros((3, 4)))

@@ -87,3 +87,9 @@ def progress(message: str, quiet: int = 0) -> None:
     """A progress line on stderr, only when stderr is a terminal."""
     if not quiet and sys.stderr.isatty():
         click.echo(message, err=True)
+
+
+def warn(prog: str, message: str, quiet: int = 0) -> None:
+    """A warning line on stderr (silenced by -qq)."""
+    if quiet < 2:
+        click.echo(f"{prog}: warning: {message}", err=True)

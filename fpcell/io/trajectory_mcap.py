@@ -77,7 +77,7 @@ def _encode(art: TrajectoryArtefact) -> bytes:
     if samples is not None:
         arrays["samples.t"] = samples.t
         if samples.qdd is not None:
-            pass
+            arrays["samples.qdd"] = samples.qdd
     metadata = {
         ENVELOPE_METADATA: {"envelope": dump_envelope(art.envelope)},
         LAYOUT_METADATA: {"course_ids": canonical_json(list(art.course_ids))},

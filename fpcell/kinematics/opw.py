@@ -105,7 +105,7 @@ def ik_numpy(params: OPWParams, T_base_flange) -> np.ndarray:
     R, p = T[:, :3, :3], T[:, :3, 3]
     C = p - c4 * R[:, :, 2]  # wrist centre
     psi3 = math.atan2(a2, c3)
-    k2 = a2 * a2 + c3 * c3
+    k = math.hypot(a2, c3)  # axis 3 → wrist centre
     with np.errstate(divide="ignore", invalid="ignore"):
         r = np.sqrt(C[:, 0] ** 2 + C[:, 1] ** 2 - b * b)  # NaN inside the b-cylinder: no solution
         nx1 = r - a1
@@ -116,8 +116,11 @@ def ik_numpy(params: OPWParams, T_base_flange) -> np.ndarray:
         th = []  # arm solutions (θ1, θ2, θ3) in branch order 0..3
         for t1, u, sgn in ((t1_front, nx1, 1.0), (t1_back, nx1 + 2.0 * a1, -1.0)):
             s2 = u * u + dz * dz
-            alpha = _acos((s2 + c2 * c2 - k2) / (2.0 * np.sqrt(s2) * c2))
-            gamma = _acos((s2 - c2 * c2 - k2) / (2.0 * c2 * math.sqrt(k2)))
+            cg = _cosine((s2 - c2 * c2 - k * k) / (2.0 * c2 * k))  # cos(θ3 + ψ3), law of cosines
+            gamma = np.arccos(cg)
+            # angle at axis 2 between the upper arm and the wrist centre, from the same triangle
+            # (consistent with γ, so stretched poses keep full precision)
+            alpha = np.arctan2(k * np.sqrt((1.0 - cg) * (1.0 + cg)), c2 + k * cg)
             lead = sgn * np.arctan2(u, dz)
             th.append((t1, lead - alpha, gamma - psi3))
             th.append((t1, lead + alpha, -gamma - psi3))
@@ -134,9 +137,9 @@ def ik_numpy(params: OPWParams, T_base_flange) -> np.ndarray:
     return wrap(np.array(params.signs) * (theta + np.array(params.offsets)))
 
 
-def _acos(x):
-    """arccos with cosines up to 1 + ACOS_SLACK clipped; NaN beyond (unreachable)."""
-    return np.arccos(np.where(np.abs(x) <= 1.0 + ACOS_SLACK, np.clip(x, -1.0, 1.0), np.nan))
+def _cosine(x):
+    """Cosines clipped to [−1, 1] within ACOS_SLACK; NaN beyond (unreachable)."""
+    return np.where(np.abs(x) <= 1.0 + ACOS_SLACK, np.clip(x, -1.0, 1.0), np.nan)
 
 
 def _wrist(R, t1, t23):
@@ -167,18 +170,17 @@ def _wrap1(a):
 
 
 @njit(cache=True)
-def _acos1(x):
+def _cosine1(x):
     if not abs(x) <= 1.0 + ACOS_SLACK:
         return math.nan
-    return math.acos(min(1.0, max(-1.0, x)))
+    return min(1.0, max(-1.0, x))
 
 
 @njit(cache=True)
 def _ik_kernel(T, geom, offsets, signs, out):
     a1, a2, b, c1, c2, c3, c4 = geom[0], geom[1], geom[2], geom[3], geom[4], geom[5], geom[6]
     psi3 = math.atan2(a2, c3)
-    k2 = a2 * a2 + c3 * c3
-    k = math.sqrt(k2)
+    k = math.hypot(a2, c3)
     arm = np.empty((4, 3))
     for n in range(T.shape[0]):
         r00, r02 = T[n, 0, 0], T[n, 0, 2]
@@ -199,8 +201,9 @@ def _ik_kernel(T, geom, offsets, signs, out):
             else:
                 t1, u, sgn = base + g - math.pi, nx1 + 2.0 * a1, -1.0
             s2 = u * u + dz * dz
-            alpha = _acos1((s2 + c2 * c2 - k2) / (2.0 * math.sqrt(s2) * c2)) if s2 > 0.0 else math.nan
-            gamma = _acos1((s2 - c2 * c2 - k2) / (2.0 * c2 * k))
+            cg = _cosine1((s2 - c2 * c2 - k * k) / (2.0 * c2 * k))
+            gamma = math.acos(cg)
+            alpha = math.atan2(k * math.sqrt((1.0 - cg) * (1.0 + cg)), c2 + k * cg)
             lead = sgn * math.atan2(u, dz)
             arm[2 * side, 0] = t1
             arm[2 * side, 1] = lead - alpha
