@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fpcell.core import se3
@@ -187,8 +187,8 @@ def test_fk_ik_round_trip_hypothesis(name, q):
     T = opw.fk(params, q)
     Q = opw.ik(params, T)
     assert_round_trip(params, T, Q)
-    assume(regular(params, q, 1e-4)[0])
-    assert np.nanmin(np.abs(wrap(Q[0] - q)).max(axis=-1)) < 1e-9
+    if regular(params, q, 1e-4)[0]:  # completeness, away from singularities
+        assert np.nanmin(np.abs(wrap(Q[0] - q)).max(axis=-1)) < 1e-9
 
 
 @settings(max_examples=30, deadline=None)

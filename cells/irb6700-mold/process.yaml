@@ -1,12 +1,14 @@
 # Default process configuration of the irb6700-mold cell.
 # NOTE: sections are defined by the stage issues; keys may change.
 
-path:                      # fp-path: the plies to lay, in order (angles from the part X axis)
-  plies:
-    - {name: ply_0, pattern: plane, angle_deg: 0}         # courses = sections of the top surface by parallel planes
-    - {name: ply_45, pattern: plane, angle_deg: 45}
-    - {name: ply_90, pattern: plane, angle_deg: 90}
-  point_spacing_mm: 10     # task points along a course
+path:                      # fp-path: the plies to lay, in order (docs/path.md)
+  point_spacing_mm: 10.0   # task points along a course
+  course_width_mm: 50.8    # 8 tows × 6.35 mm (= tool.lay_down_width_m)
+  region: {normal: [0.0, 0.0, 1.0], max_angle_deg: 60.0}   # the saddle on top of the mold block
+  plies:                   # angles from the part X axis about part Z
+    - {name: ply_0, method: plane, angle_deg: 0}
+    - {name: ply_45, method: plane, angle_deg: 45}
+    - {name: ply_90, method: offset, angle_deg: 90}      # geodesically parallel courses
 
 graph:                     # fp-graph: positioner sampling
   positioner:

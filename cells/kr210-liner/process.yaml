@@ -1,12 +1,14 @@
 # Default process configuration of the kr210-liner cell.
 # NOTE: sections are defined by the stage issues; keys may change.
 
-path:                      # fp-path: the plies to lay, in order
+path:                      # fp-path: the plies to lay, in order (docs/path.md)
+  point_spacing_mm: 10.0   # task points along a course
+  course_width_mm: 50.8    # 8 tows × 6.35 mm (= tool.lay_down_width_m)
+  direction: same
   plies:
-    - {name: helix_+45, pattern: helix, angle_deg: 45}    # geodesic-like helix over cylinder and domes
-    - {name: helix_-45, pattern: helix, angle_deg: -45}
-    - {name: hoop, pattern: hoop, angle_deg: 90}          # cylindrical section only
-  point_spacing_mm: 10     # task points along a course
+    - {name: helix+45, method: helix, angle_deg: 45}     # geodesic circuits, turnaround on the domes
+    - {name: helix-45, method: helix, angle_deg: -45}
+    - {name: hoop, method: hoop, angle_deg: 90}          # cylindrical section only
 
 graph:                     # fp-graph: positioner sampling
   positioner:

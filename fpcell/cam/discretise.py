@@ -20,7 +20,7 @@ def resample(surface: Surface, curve: SurfaceCurve, spacing: float, chord_tol: f
     faces, so either face convention of the input works."""
     pts = curve.points
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    keep = np.concatenate([[True], seg > 1e-12])  # drop repeated points
+    keep = np.concatenate([seg > 1e-12, [True]])  # drop repeated points (the first of each pair)
     pts, faces = pts[keep], curve.faces[keep]
     cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
     length = cum[-1]
@@ -60,11 +60,11 @@ def _point_at(pts: np.ndarray, cum: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 
 def _interpolate(surface: Surface, pts, faces, cum, s):
-    """Points at arc lengths s and, for each, whichever of its segment's end faces contains it."""
+    """Points at arc lengths s and, for each, whichever of its segment's two end faces contains
+    it best (largest smallest barycentric coordinate)."""
     i = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(cum) - 2)
     w = ((s - cum[i]) / np.maximum(cum[i + 1] - cum[i], 1e-300))[:, None]
     p = (1 - w) * pts[i] + w * pts[i + 1]
-    mid = 0.5 * (pts[i] + pts[i + 1])  # the whole segment lies in one face: test its midpoint
     cand = np.stack([faces[i], faces[i + 1]], axis=1)
-    score = np.stack([surface.barycentric(cand[:, k], mid).min(axis=1) for k in range(2)], axis=1)
+    score = np.stack([surface.barycentric(cand[:, k], p).min(axis=1) for k in range(2)], axis=1)
     return p, cand[np.arange(len(s)), np.argmax(score, axis=1)]

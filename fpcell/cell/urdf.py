@@ -113,7 +113,8 @@ def _joint(path: Path, j, links: set[str]) -> UrdfJoint:
         raise ConfigError(f"{path}: joint '{j.name}' has type '{j.type}'; use one of {', '.join(JOINT_TYPES)}")
     for role, link in (("parent", j.parent), ("child", j.child)):
         if link not in links:
-            raise ConfigError(f"{path}: joint '{j.name}' names unknown {role} link '{link}'; add the link or fix the name")
+            raise ConfigError(f"{path}: joint '{j.name}' names unknown {role} link '{link}'; "
+                              f"add the link or fix the name")
     axis = np.asarray(j.axis, dtype=float)  # yourdfpy fills in the URDF default (1, 0, 0)
     norm = np.linalg.norm(axis)
     if not norm > 0.0:

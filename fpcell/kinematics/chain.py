@@ -69,8 +69,14 @@ class Chain:
     def n_joints(self) -> int:
         return len(self.joint_names)
 
+    @property
+    def _revolute(self) -> np.ndarray:
+        return np.array([t == "revolute" for t in self.joint_types])
+
     def link_frames(self, q) -> np.ndarray:
-        """Moving frames (N, J+1, 4, 4) in the base frame for joint values q (N, J)."""
+        """Moving frames (N, J+1, 4, 4) in the base frame for joint values q (N, J): index 0 is the
+        base, index j+1 the child link of moving joint j (0-based); links carried by frame k are
+        those with ``link_frame == k``, at ``frame @ T_frame_link``."""
         R, p = self._frames(q)
         return se3.make_T(R, p)
 
@@ -86,9 +92,9 @@ class Chain:
         R, p = self._frames(q)
         z = np.einsum("njab,jb->nja", R[:, 1:], self.axes)  # joint axes in the base frame
         p_tip = p[:, -1] + R[:, -1] @ self.T_tip[:3, 3]
-        revolute = np.array([t == "revolute" for t in self.joint_types])
-        lin = np.where(revolute[:, None], np.cross(z, p_tip[:, None, :] - p[:, 1:]), z)
-        ang = np.where(revolute[:, None], z, 0.0)
+        revolute = self._revolute[:, None]
+        lin = np.where(revolute, np.cross(z, p_tip[:, None, :] - p[:, 1:]), z)
+        ang = np.where(revolute, z, 0.0)
         return np.concatenate([lin, ang], axis=2).transpose(0, 2, 1)
 
     def _frames(self, q, last_only: bool = False):
@@ -118,9 +124,8 @@ class Chain:
         K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
         K -= K.transpose(0, 2, 1)
         R0 = self.T_fixed[:, :3, :3]
-        revolute = np.array([t == "revolute" for t in self.joint_types])
-        qr = np.where(revolute, q, 0.0)[:, :, None, None]
-        qp = np.where(revolute, 0.0, q)[:, :, None]
+        qr = np.where(self._revolute, q, 0.0)[:, :, None, None]
+        qp = np.where(self._revolute, 0.0, q)[:, :, None]
         # Rodrigues: R0·exp(θK) = R0 + sinθ·R0K + (1−cosθ)·R0K²
         R = R0 + np.sin(qr) * (R0 @ K) + (1.0 - np.cos(qr)) * (R0 @ K @ K)
         p = self.T_fixed[:, :3, 3] + qp * np.einsum("jab,jb->ja", R0, k)

@@ -10,11 +10,12 @@ opw_kinematics):
 * s = 0: shoulder "front" (θ1 turns the arm plane towards the wrist centre), s = 1: "back"
   (θ1 + π, the arm reaches over its head);
 * e = 0: θ3 + atan2(a2, c3) ≥ 0, e = 1: ≤ 0 (the two elbow solutions);
-* w = 0: θ5 ≥ 0, w = 1: the wrist flip (θ4 + π, −θ5, θ6 + π).
+* w = 0: internal θ5 ≥ 0, w = 1: the wrist flip (θ4 + π, −θ5, θ6 + π).
 
 So pairs (0, 4), (1, 5), (2, 6), (3, 7) are wrist flips. Missing branches (target out of reach)
 are NaN rows. At the wrist singularity (|sin θ5| < 1e-12) θ4 is set to 0 and the whole
-θ4 + θ6 rotation goes into θ6. Returned joint values are wrapped to (−π, π].
+θ4 + θ6 rotation goes into θ6. Returned joint values are wrapped to (−π, π]; add the ±2π
+variants of multi-turn joints with ``branches.turn_variants``.
 
 ``ik`` runs a compiled numba kernel (serial loop over poses); ``ik_numpy`` is the vectorised
 reference it is tested against.
@@ -67,7 +68,7 @@ class OPWParams:
 
 def internal_angles(params: OPWParams, q) -> np.ndarray:
     """Internal OPW angles θ (N, 6) from joint values q (N, 6)."""
-    return np.asarray(q, dtype=float) * np.array(params.signs) - np.array(params.offsets)
+    return _check_q(q) * np.array(params.signs) - np.array(params.offsets)
 
 
 def wrist_centre(params: OPWParams, theta) -> np.ndarray:
@@ -84,7 +85,7 @@ def wrist_centre(params: OPWParams, theta) -> np.ndarray:
 
 def fk(params: OPWParams, q) -> np.ndarray:
     """Flange (tool0) poses T_base_flange (N, 4, 4) for joint values q (N, 6)."""
-    th = internal_angles(params, _check_q(q))
+    th = internal_angles(params, q)
     R = (se3.rot_z(th[:, 0]) @ se3.rot_y(th[:, 1] + th[:, 2]) @ se3.rot_z(th[:, 3])
          @ se3.rot_y(th[:, 4]) @ se3.rot_z(th[:, 5]))
     return se3.make_T(R, wrist_centre(params, th) + params.c4 * R[:, :, 2])
