@@ -36,10 +36,7 @@ def _kinematics(cell: Cell) -> CheckResult:
 def _ik_round_trip(cell: Cell) -> CheckResult:
     """Random joint vectors in the limits → FK → IK: the original must be among the branches."""
     robot = cell.robot
-    rng = np.random.default_rng(1)
-    lo = np.where(np.isfinite(robot.limits.lower), robot.limits.lower, -np.pi)
-    hi = np.where(np.isfinite(robot.limits.upper), robot.limits.upper, np.pi)
-    q = rng.uniform(lo, hi, size=(IK_CHECK_SAMPLES, robot.chain.n_joints))
+    q = robot.limits.sample(np.random.default_rng(1), IK_CHECK_SAMPLES)
     T = robot.fk(q)
     sols = robot.ik(T)
     diff = np.angle(np.exp(1j * (sols - q[:, None, :])))  # wrapped joint differences

@@ -34,6 +34,12 @@ class AxisLimits:
     jerk: np.ndarray
     endless: np.ndarray
 
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """n uniform joint vectors (n, J) inside the limits (endless axes over one turn)."""
+        lo = np.where(np.isfinite(self.lower), self.lower, -np.pi)
+        hi = np.where(np.isfinite(self.upper), self.upper, np.pi)
+        return rng.uniform(lo, hi, size=(n, len(self.names)))
+
     def within(self, q: np.ndarray, tol: float = 0.0) -> np.ndarray:
         """(…, J) joint values → (…,) True where every axis is inside its range (NaN is outside)."""
         q = np.asarray(q)
@@ -298,10 +304,7 @@ def urdf_deviation(robot: Robot, samples: int = KINEMATICS_CHECK_SAMPLES) -> tup
     A planar 2R model is compared in position within its plane only."""
     from fpcell.core.se3 import pose_error
 
-    rng = np.random.default_rng(0)
-    lo = np.where(np.isfinite(robot.limits.lower), robot.limits.lower, -np.pi)
-    hi = np.where(np.isfinite(robot.limits.upper), robot.limits.upper, np.pi)
-    q = rng.uniform(lo, hi, size=(samples, robot.chain.n_joints))
+    q = robot.limits.sample(np.random.default_rng(0), samples)
     T_urdf, T_model = robot.chain.fk(q), robot.fk(q)
     if robot.kinematics_type == "planar2r":
         dp, dr = np.linalg.norm(T_urdf[:, :2, 3] - T_model[:, :2, 3], axis=1), np.zeros(len(q))
