@@ -16,3 +16,14 @@ path:                           # fp-path: courses and task frames on the part s
     max_angle_deg: 180.0        # 180 = the whole part
   plies:                        # a ply = angle + method + parameters (see docs/path.md)
     - {name: ply-0, method: plane, angle_deg: 0.0}
+
+graph:                          # fp-graph: every robot + positioner state for every task frame
+  positioner:                   # one entry per positioner axis, base to flange
+    - {step_deg: 1.0}           # endless axes: one turn; bounded axes: their range unless range_deg
+  singularity:                  # nodes closer than this to a singularity are SINGULAR
+    wrist_min: 0.05             # |sin θ5| (0.05 ≈ 2.9°)
+    elbow_min: 0.02             # |sin| of the elbow angle away from stretched/folded
+    shoulder_min_m: 0.05        # wrist centre from the axis of joint 1
+    planar_min: 0.05            # planar 2R: |sin q2|
+  collision: exact              # exact | lazy (UNCHECKED nodes, checked by fp-plan along its path)
+  courses: []                   # course ids (or shell patterns like 'helix+45/*') to build; [] = all

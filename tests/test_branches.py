@@ -3,6 +3,7 @@
 import itertools
 
 import numpy as np
+from hypothesis import given, settings, strategies as st
 
 from fpcell.kinematics import opw
 from fpcell.kinematics.branches import multi_turn_joints, turn_variants, within_limits, wrap
@@ -69,3 +70,18 @@ def test_multi_turn_targets_are_found():
     regular = np.abs(np.sin(q[:, 2] + np.arctan2(spec.params.a2, spec.params.c3))) > 1e-4
     assert err[regular].max() < 1e-9
     assert (np.abs(q[:, 3]) > np.pi).any()
+
+
+@given(st.integers(0, 2**32 - 1))
+@settings(max_examples=30, deadline=None)
+def test_turn_mask_equals_explicit_variants(seed):
+    from fpcell.kinematics.branches import turn_mask
+    rng = np.random.default_rng(seed)
+    lower = np.radians([-185, -140, -120, -350, -125, -350])
+    upper = np.radians([185, -5, 168, 350, 125, 350])
+    q = wrap(rng.uniform(-np.pi, np.pi, size=(50, 8, 6)))
+    q[rng.random((50, 8)) < 0.1] = np.nan
+    expected = within_limits(turn_variants(q, lower, upper), lower, upper).reshape(50, 8, -1)
+    mask = turn_mask(q, lower, upper)
+    bits = (mask[..., None] >> np.arange(expected.shape[-1])) & 1
+    assert np.array_equal(bits.astype(bool), expected)

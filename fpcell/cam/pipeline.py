@@ -91,7 +91,7 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str,
             closed_all.append(closed)
             ply_frames.append(frames)
             course_summaries.append({
-                "id": cid, "points": len(frames), "length_m": round(float(curv.s[-1]), 6), "closed": closed,
+                "id": cid, "points": len(frames), "length_m": round(float(curv.s[-1]), 6), "closed": bool(closed),
                 "min_steering_radius_m": round(float(radius), 4),
                 "max_normal_curvature_1_m": round(float(np.abs(curv.normal).max()), 4),
                 "max_angle_deviation_deg": round(float(np.degrees(np.abs(curv.angle_deviation).max())), 4),

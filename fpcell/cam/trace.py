@@ -1,16 +1,19 @@
 """Geodesic tracing across triangles: go straight on the surface from a point and a direction.
 
 Inside a triangle the path is a straight segment; at an edge the neighbour triangle is unfolded
-into the plane of the current one, so the path keeps its angle to the crossed edge. The trace
-ends at a mesh boundary edge, at a length limit (always given: a closed mesh has no end) or
-when a stop predicate says so. A path that would hit a vertex exactly is nudged to one side of
-it by 1e-9 of the edge length (deterministic), so it always goes on. Metres, part frame.
+into the plane of the current one, so the path keeps its angle to the crossed edge. A path that
+meets a vertex (within 1e-5 of an edge length) goes through it and leaves it with equal angles
+on both sides (half the vertex's total angle each side: the "straightest" continuation, which
+keeps paths along vertex lines of structured meshes on those lines). The trace ends at a mesh
+boundary (edge or vertex), at a length limit (always given: a closed mesh has no end) or when a
+stop predicate says so. Metres, radians, part frame.
 
-Each triangle gets a 2-D frame (origin at its first vertex, x along its first edge); the walk
-works on those 2-D coordinates with plain Python floats, which for three edges per step is much
+Each triangle gets a 2-D frame (origin at its first corner, x along its first edge); the walk
+runs on those 2-D coordinates with plain Python floats, which for three edges per step is much
 faster than small numpy arrays. Crossing points are turned into 3-D in bulk.
 """
 
+import math
 import weakref
 from collections.abc import Callable
 
@@ -18,10 +21,11 @@ import numpy as np
 
 from fpcell.cam.surface import Surface, SurfaceCurve
 
-VERTEX_NUDGE = 1e-9   # fraction of an edge kept between a crossing and the edge's ends
-MERGE = 1e-8          # a step shorter than this fraction of the edge adds no point
-MAX_STALLS = 1000     # steps in a row without progress before the trace gives up
+SNAP = 1e-5           # a crossing this close to an edge's end (× edge length) goes through the vertex
+MAX_STALLS = 1000     # steps in a row too short to add a point before the trace gives up
 CHUNK = 256           # crossings traced between two calls of the stop predicate
+_OTHER = ((1, 2), (0, 2), (0, 1))   # edges to leave by after entering through edge k
+_OPPOSITE = ((1,), (2,), (0,))      # the edge to leave by from corner k
 
 _tracers: "weakref.WeakKeyDictionary[Surface, Tracer]" = weakref.WeakKeyDictionary()
 
@@ -37,7 +41,8 @@ def tracer(surface: Surface) -> "Tracer":
 class Tracer:
     """Geodesic tracer of one surface: per-triangle 2-D frames and the triangle across each edge.
 
-    Half-edge ``h = 3·face + k`` is the face's edge from corner k to corner k+1 (mod 3).
+    Half-edge ``h = 3·face + k`` is the face's edge from corner k to corner k+1 (mod 3); corners
+    run counter-clockwise seen from outside (along the face normal).
     """
 
     def __init__(self, surface: Surface):
@@ -52,16 +57,22 @@ class Tracer:
         edge = np.roll(corners, -1, axis=1) - corners                  # (F, 3, 2)
         length = np.linalg.norm(edge, axis=2)
         unit = edge / length[..., None]
+        twin = _twins(faces)
+        angles = mesh.face_angles                                      # (F, 3) rad at each corner
         self.surface = surface
-        self._origin, self._x, self._y = tri[:, 0], x, y
-        self._corners = corners
-        self._v0 = faces.ravel()                                       # (3F,) start vertex of each half-edge
+        self._origin, self._x, self._y, self._corners = tri[:, 0], x, y, corners
+        self._v0 = faces.ravel()                                       # (3F,) corner k of each half-edge
         self._v1 = np.roll(faces, -1, axis=1).ravel()
+        total = np.bincount(faces.ravel(), angles.ravel(), len(mesh.vertices))
+        total[self._v0[twin < 0]] = np.nan                             # boundary vertex: open fan
         # plain-Python tables for the walk
         self._px, self._py = corners[..., 0].ravel().tolist(), corners[..., 1].ravel().tolist()
         self._ux, self._uy = unit[..., 0].ravel().tolist(), unit[..., 1].ravel().tolist()
         self._len = length.ravel().tolist()
-        self._twin = _twins(faces).tolist()
+        self._twin = twin.tolist()
+        self._angle = angles.ravel().tolist()
+        self._vertex = self._v0.tolist()
+        self._total = total.tolist()                                   # (V,) angle around each vertex
 
     def trace(self, face: int, point: np.ndarray, direction: np.ndarray, max_length: float,
               stop: Callable[[np.ndarray], np.ndarray] | None = None) -> SurfaceCurve:
@@ -76,61 +87,88 @@ class Tracer:
         """
         d = np.asarray(direction, float)
         dx, dy = float(d @ self._x[face]), float(d @ self._y[face])
-        norm = np.hypot(dx, dy)
+        norm = math.hypot(dx, dy)
         if not norm > 1e-9 * np.linalg.norm(d):
             raise ValueError("the trace direction is normal to the surface (or zero)")
         dx, dy = dx / norm, dy / norm
         qx, qy = self._inside(face, np.asarray(point, float))
         start = self._origin[face] + qx * self._x[face] + qy * self._y[face]
+        f, cands = face, (0, 1, 2)
+        corner = self._corner_at(face, qx, qy)
+        if corner >= 0:                                # start on a vertex: pick the triangle ahead
+            e = 3 * face + corner
+            start = self.surface.mesh.vertices[self._vertex[e]]
+            turn = math.atan2(self._ux[e] * dy - self._uy[e] * dx, self._ux[e] * dx + self._uy[e] * dy)
+            total = self._total[self._vertex[e]]
+            left = self._leave(face, corner, turn if math.isnan(total) else turn * total / (2 * math.pi))
+            if left is None:                           # a boundary vertex, heading off the surface
+                return SurfaceCurve(start[None], np.array([face]))
+            f, corner, dx, dy = left
+            qx, qy, cands = self._px[3 * f + corner], self._py[3 * f + corner], _OPPOSITE[corner]
 
         px, py, ux, uy, ln, twin = self._px, self._py, self._ux, self._uy, self._len, self._twin
-        crossed, params, faces = [], [], [face]       # half-edge and edge parameter per crossing
-        points = [start[None]]                        # 3-D chunks, filled every CHUNK crossings
-        f, entry, remaining, stalls, end = face, -1, float(max_length), 0, None
+        crossed, params, faces = [], [], [f]           # half-edge and parameter per crossing
+        points = [start[None]]                         # 3-D chunks, filled every CHUNK crossings
+        remaining, stalls, end = float(max_length), 0, None
         while True:
             base = 3 * f
-            t, h = np.inf, -1
-            for k in (0, 1, 2):                       # leave through the nearest edge ahead
-                if k == entry:
-                    continue
+            t, h = math.inf, -1
+            for k in cands:                            # leave through the nearest edge ahead
                 e = base + k
-                out = dx * uy[e] - dy * ux[e]         # speed along the edge's outward normal
+                out = dx * uy[e] - dy * ux[e]          # speed along the edge's outward normal
                 if out > 0.0:
                     te = ((px[e] - qx) * uy[e] - (py[e] - qy) * ux[e]) / out
                     if te < t:
                         t, h = te, e
-            if h < 0:                                 # grazing an edge: no way ahead (numerically)
+            if h < 0:                                  # grazing an edge: no way ahead (numerically)
                 break
             t = max(t, 0.0)
             if t >= remaining:
                 end = (qx + remaining * dx, qy + remaining * dy)
                 break
-            remaining -= t
             s = ((qx + t * dx - px[h]) * ux[h] + (qy + t * dy - py[h]) * uy[h]) / ln[h]
-            s = min(max(s, VERTEX_NUDGE), 1.0 - VERTEX_NUDGE)
-            g = twin[h]
-            progress = t > MERGE * ln[h]
-            if progress or g < 0:
+            through = s <= SNAP or s >= 1.0 - SNAP
+            if through:                                # through the vertex, equal angles each side
+                corner = h - base if s <= SNAP else (h - base + 1) % 3
+                e = base + corner
+                t = math.hypot(px[e] - qx, py[e] - qy)
+                total = self._total[self._vertex[e]]
+                left = None
+                if not math.isnan(total):              # the way back, as an angle around the vertex
+                    back = math.atan2(uy[e] * dx - ux[e] * dy, -ux[e] * dx - uy[e] * dy)
+                    left = self._leave(f, corner, back + 0.5 * total)
+                s = 0.0 if s <= SNAP else 1.0
+                ahead = -1 if left is None else left[0]
+            else:
+                g = twin[h]
+                ahead = -1 if g < 0 else g // 3
+            remaining = max(remaining - t, 0.0)
+            if ahead < 0 or t > SNAP * ln[h]:
                 crossed.append(h)
                 params.append(s)
-                faces.append(f if g < 0 else g // 3)
+                faces.append(f if ahead < 0 else ahead)
                 stalls = 0
-            else:                                     # too short to be a point: only change face
-                faces[-1] = g // 3
+            else:                                      # too short to be a point: only change face
+                faces[-1] = ahead
                 stalls += 1
-            if g < 0 or stalls > MAX_STALLS:
+            if ahead < 0 or stalls > MAX_STALLS:
                 break
-            along = dx * ux[h] + dy * uy[h]           # unfold: keep the angle to the crossed edge
-            across = dx * uy[h] - dy * ux[h]
-            dx, dy = -(along * ux[g] + across * uy[g]), -(along * uy[g] - across * ux[g])
-            back = (1.0 - s) * ln[g]
-            qx, qy = px[g] + back * ux[g], py[g] + back * uy[g]
-            f, entry = g // 3, g - 3 * (g // 3)
-            if stop is not None and len(crossed) % CHUNK == 0 and progress:
+            if through:
+                f, corner, dx, dy = left
+                qx, qy, cands = px[3 * f + corner], py[3 * f + corner], _OPPOSITE[corner]
+            else:
+                along = dx * ux[h] + dy * uy[h]        # unfold: keep the angle to the crossed edge
+                across = dx * uy[h] - dy * ux[h]
+                dx, dy = -(along * ux[g] + across * uy[g]), -(along * uy[g] - across * ux[g])
+                back = (1.0 - s) * ln[g]
+                qx, qy = px[g] + back * ux[g], py[g] + back * uy[g]
+                f = ahead
+                cands = _OTHER[g - 3 * f]
+            if stop is not None and stalls == 0 and len(crossed) % CHUNK == 0:
                 points.append(self._crossings(crossed[-CHUNK:], params[-CHUNK:]))
                 hit = np.flatnonzero(stop(np.concatenate(points)))
                 if hit.size:
-                    return _curve(np.concatenate(points)[:hit[0] + 1], faces[:hit[0] + 1])
+                    return _curve(np.concatenate(points)[:hit[0] + 1], faces)
 
         done = (len(points) - 1) * CHUNK
         points.append(self._crossings(crossed[done:], params[done:]))
@@ -141,19 +179,47 @@ class Tracer:
         if stop is not None:
             hit = np.flatnonzero(stop(pts))
             if hit.size:
-                return _curve(pts[:hit[0] + 1], faces[:hit[0] + 1])
+                return _curve(pts[:hit[0] + 1], faces)
         return _curve(pts, faces)
+
+    def _leave(self, face: int, corner: int, turn: float) -> tuple[int, int, float, float] | None:
+        """Leave the vertex at ``corner`` of ``face`` at angle ``turn`` rad from the face's edge
+        ``corner`` (counter-clockwise positive), going around the vertex through as many triangles
+        as that takes: (face, its corner at the vertex, 2-D direction there), or None where the
+        turn runs off the surface (a boundary vertex)."""
+        while turn > self._angle[3 * face + corner]:                  # counter-clockwise
+            turn -= self._angle[3 * face + corner]
+            h = self._twin[3 * face + (corner + 2) % 3]
+            if h < 0:
+                return None
+            face, corner = h // 3, h % 3
+        while turn < 0.0:                                             # clockwise
+            h = self._twin[3 * face + corner]
+            if h < 0:
+                return None
+            face, corner = h // 3, (h % 3 + 1) % 3
+            turn += self._angle[3 * face + corner]
+        e = 3 * face + corner
+        c, s = math.cos(turn), math.sin(turn)
+        return face, corner, c * self._ux[e] - s * self._uy[e], s * self._ux[e] + c * self._uy[e]
 
     def _inside(self, face: int, point: np.ndarray) -> tuple[float, float]:
         """2-D coordinates of ``point`` in the triangle's frame, moved onto the triangle if outside."""
         rel = point - self._origin[face]
         q = np.array([rel @ self._x[face], rel @ self._y[face]])
         c = self._corners[face]
-        m = np.column_stack([c[1] - c[0], c[2] - c[0]])
-        b = np.linalg.solve(m, q - c[0])
+        b = np.linalg.solve(np.column_stack([c[1] - c[0], c[2] - c[0]]), q - c[0])
         bary = np.clip([1.0 - b.sum(), b[0], b[1]], 0.0, None)
         q = (bary / bary.sum()) @ c
         return float(q[0]), float(q[1])
+
+    def _corner_at(self, face: int, qx: float, qy: float) -> int:
+        """The corner of ``face`` at 2-D point (qx, qy) (within SNAP of its shortest edge), or -1."""
+        reach = SNAP * min(self._len[3 * face:3 * face + 3])
+        for k in (0, 1, 2):
+            if math.hypot(self._px[3 * face + k] - qx, self._py[3 * face + k] - qy) <= reach:
+                return k
+        return -1
 
     def _crossings(self, half_edges: list[int], params: list[float]) -> np.ndarray:
         """3-D points (n, 3) at parameters along half-edges."""
@@ -166,15 +232,12 @@ class Tracer:
 def _twins(faces: np.ndarray) -> np.ndarray:
     """Half-edge across each half-edge (3F,), -1 on a boundary (the mesh is manifold and
     consistently wound, so a shared edge is walked in opposite directions)."""
-    v0, v1 = faces.ravel(), np.roll(faces, -1, axis=1).ravel()
+    v0, v1 = faces.ravel().astype(np.int64), np.roll(faces, -1, axis=1).ravel().astype(np.int64)
     n = int(faces.max()) + 1
-    key = v0.astype(np.int64) * n + v1
+    key = v0 * n + v1
     order = np.argsort(key)
-    sorted_keys = key[order]
-    reverse = v1.astype(np.int64) * n + v0
-    pos = np.searchsorted(sorted_keys, reverse).clip(max=len(key) - 1)
-    found = sorted_keys[pos] == reverse
-    return np.where(found, order[pos], -1)
+    pos = np.searchsorted(key[order], v1 * n + v0).clip(max=len(key) - 1)
+    return np.where(key[order][pos] == v1 * n + v0, order[pos], -1)
 
 
 def _curve(points: np.ndarray, faces: list[int]) -> SurfaceCurve:

@@ -40,11 +40,6 @@ class AxisLimits:
         hi = np.where(np.isfinite(self.upper), self.upper, np.pi)
         return rng.uniform(lo, hi, size=(n, len(self.names)))
 
-    def within(self, q: np.ndarray, tol: float = 0.0) -> np.ndarray:
-        """(…, J) joint values → (…,) True where every axis is inside its range (NaN is outside)."""
-        q = np.asarray(q)
-        return np.all((q >= self.lower - tol) & (q <= self.upper + tol), axis=-1)
-
 
 @dataclass(frozen=True)
 class Controller:

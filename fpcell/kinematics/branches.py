@@ -48,3 +48,24 @@ def within_limits(q, lower, upper) -> np.ndarray:
     """(N, B, D) joint values → (N, B) True where every joint is inside [lower, upper] (NaN → False)."""
     q = np.asarray(q, dtype=float)
     return np.all((q >= np.asarray(lower)) & (q <= np.asarray(upper)), axis=-1)
+
+
+def turn_mask(q, lower, upper) -> np.ndarray:
+    """(N, B, D) base joint values → (N, B) uint32 bit masks: bit v is set when turn variant v
+    (the layout of ``turn_variants``) is inside the limits. Same answer as
+    ``within_limits(turn_variants(q, …))`` without building the variants (V ≤ 27: three
+    multi-turn joints at most, e.g. KUKA A1 ±185°, A4 and A6 ±350°)."""
+    q = np.asarray(q, dtype=float)
+    lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    joints = multi_turn_joints(lower, upper)
+    if 3 ** len(joints) > 32:
+        raise ValueError(f"{len(joints)} multi-turn joints give more than 32 variants")
+    single = np.setdiff1d(np.arange(q.shape[2]), joints)
+    base_ok = np.all((q[..., single] >= lower[single]) & (q[..., single] <= upper[single]), axis=-1)
+    ok = base_ok[..., None]  # (N, B, 1), grows to (N, B, V) joint by joint, first joint slowest
+    for j in joints:
+        shifted = q[..., j, None] + 2.0 * np.pi * np.array([-1.0, 0.0, 1.0])
+        ok_j = (shifted >= lower[j]) & (shifted <= upper[j])  # (N, B, 3)
+        ok = (ok[..., :, None] & ok_j[..., None, :]).reshape(q.shape[0], q.shape[1], -1)
+    weights = np.left_shift(np.uint32(1), np.arange(ok.shape[-1], dtype=np.uint32))
+    return (ok * weights).sum(axis=-1, dtype=np.uint32)

@@ -1,0 +1,523 @@
+"""Collision checking of a cell: the only module that imports python-fcl.
+
+A ``CollisionWorld`` holds one fcl object per collision shape of the cell and answers, for
+batches of configurations (robot joints q_R, positioner axes q_P), whether anything collides and
+which pair collided first. Lengths in m, angles in rad.
+
+Bodies and the frames that carry them:
+
+- robot link shapes on their chain frame (frame 0, the base, is fixed in the world);
+- the head body and the roller (tool, flange frame) on the chain frame carrying the flange link;
+- positioner link shapes on their chain frame (frame 0 fixed); fixtures on the frame carrying the
+  positioner flange; the part (triangle BVH of its mesh) there too, at ``T_pflange_part``;
+- environment shapes in the world.
+
+Pairs, in priority order (a node reports the first colliding pair of this list; ``pair_groups``
+names the group of each pair):
+
+1. ``positioner`` — depends on q_P only: moving positioner links, fixtures and part vs the
+   environment and the robot base; positioner shapes on different chain frames;
+2. ``head-part`` — head body vs part (fixed by the task point alone);
+3. ``robot-environment`` — moving robot links, head and roller vs the environment;
+4. ``robot-positioner`` — the same vs positioner links and fixtures;
+5. ``robot-part`` — moving robot links vs the part (the roller touches it by design);
+6. ``robot-self`` — robot links, head and roller on different chain frames.
+
+Shapes on the same chain frame are one rigid body and are never paired (a tool touches its flange,
+a fixture its faceplate, by design). Pairs on frames one joint apart are skipped when they touch
+or overlap (within ``CONTACT_TOL``) at the zero pose (clipped into the limits) and at every one of
+``ALLOW_LIST_POSES`` seeded random poses: such shapes are modelled overlapping at their joint.
+Pairs of shapes that never move relative to each other — robot base, positioner base and
+environment among each other; the part vs fixtures and faceplate — are checked once, when the
+world is built: a collision there is a ``ConfigError``.
+
+``check`` decides each (node, pair) with conservative filters, cheapest first, and sends only
+what they cannot clear to fcl: (1) bounding spheres, (2) the smaller shape's bounding sphere vs the
+larger shape's oriented box, (3) oriented box vs box (separating axes; cylinders and meshes by
+their boxes), (4) for the part, a cover of the other shape by small spheres against a voxel lower
+bound of the distance to the part surface. A filter calls a pair free only with ``EPS`` to spare,
+so its verdicts equal fcl's (``check_exact``, every pair with fcl, is the reference).
+
+The part is its triangle surface, as fcl sees it: a shape entirely inside a closed part without
+crossing its surface is not reported.
+"""
+
+from dataclasses import dataclass
+
+import fcl
+import numpy as np
+import trimesh
+from scipy import ndimage
+
+from fpcell.cam.mesh import load_part_mesh
+from fpcell.cell.model import Cell
+from fpcell.cell.shapes import Shape
+from fpcell.core import se3
+from fpcell.core.errors import ConfigError
+
+GROUPS = ("positioner", "head-part", "robot-environment", "robot-positioner", "robot-part", "robot-self")
+EPS = 1e-4              # m: clearance a filter needs before it calls a pair free
+CONTACT_TOL = 1e-3      # m: adjacent shapes closer than this at every sampled pose are allow-listed
+ALLOW_LIST_POSES = 8    # random poses (besides the zero pose) for the allow-list
+SDF_CELL = 0.02         # m: voxel edge of the part distance grid (grown to stay under SDF_MAX_CELLS)
+SDF_MARGIN = 0.3        # m: the grid covers the part's box grown by this on every side
+SDF_MAX_CELLS = 4_000_000
+MAX_SPLIT = 4           # at most this many covering spheres along each edge of a shape's box
+CHUNK = 4096            # nodes per vectorised batch
+
+
+@dataclass(frozen=True)
+class CollisionResult:
+    """Verdicts for N configurations: ``collides`` (N,) bool; ``pair`` (N,) int16 index of the
+    first colliding pair into ``pair_names`` (-1 = free); ``fcl_tests`` (N,) int32 pair tests that
+    went to fcl (0 = decided by the filters alone)."""
+
+    collides: np.ndarray
+    pair: np.ndarray
+    pair_names: tuple[str, ...]
+    fcl_tests: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class _Body:
+    """One collision shape. Its oriented box (frame ``T_carrier_box`` in carrier ``carrier``,
+    half extents ``half``) contains it, as do the sphere of ``radius`` about the box centre and
+    the union of the covering spheres ``cover_c`` (K, 3, box frame) / ``cover_r`` (K,)."""
+
+    name: str
+    role: str        # robot | head | roller | positioner | fixture | part | environment
+    mechanism: str   # robot | positioner | world
+    frame: int       # chain frame of its mechanism (0 for the base and the environment)
+    carrier: int     # 0 = world, else index of a moving chain frame in the per-node carrier stack
+    T_carrier_box: np.ndarray
+    half: np.ndarray
+    radius: float
+    cover_c: np.ndarray
+    cover_r: np.ndarray
+    geometry: object  # fcl geometry, centred on the box frame
+
+
+class CollisionWorld:
+    """Collision bodies, pair list and filters of a cell (see the module docstring)."""
+
+    def __init__(self, cell: Cell, sdf_cell: float = SDF_CELL):
+        self.cell = cell
+        robot, pos = cell.robot, cell.positioner
+        self._nR, self._nP = robot.chain.n_joints, pos.chain.n_joints
+        part_mesh = load_part_mesh(cell.part.mesh_file, cell.part.scale).mesh
+        self._bodies = self._make_bodies(cell, part_mesh)
+        self._part = next(i for i, b in enumerate(self._bodies) if b.role == "part")
+        part_box = self._bodies[self._part]
+        self._T_part_box = se3.inv(cell.T_world_positioner) @ part_box.T_carrier_box if part_box.carrier == 0 \
+            else _translation(part_mesh.bounds.mean(axis=0))
+        self._sdf = _SurfaceDistance(part_mesh.vertices - part_mesh.bounds.mean(axis=0), part_mesh.faces, sdf_cell)
+
+        self._carrier = np.array([b.carrier for b in self._bodies])
+        self._T_cb = np.stack([b.T_carrier_box for b in self._bodies])
+        self._half = np.stack([b.half for b in self._bodies])
+        self._radius = np.array([b.radius for b in self._bodies])
+        k = max(len(b.cover_r) for b in self._bodies)
+        self._cover_c = np.zeros((len(self._bodies), k, 3))
+        self._cover_r = np.full((len(self._bodies), k), -np.inf)  # padding: always clear
+        for i, b in enumerate(self._bodies):
+            self._cover_c[i, :len(b.cover_r)], self._cover_r[i, :len(b.cover_r)] = b.cover_c, b.cover_r
+        self._static = [b.carrier == 0 for b in self._bodies]
+        self._objects = [fcl.CollisionObject(b.geometry) for b in self._bodies]
+        self._request = fcl.CollisionRequest()
+        for obj, b in zip(self._objects, self._bodies):
+            if b.carrier == 0:
+                _pose(obj, b.T_carrier_box)
+
+        self._make_pairs()
+
+    # ------------------------------------------------------------------ public API
+
+    @property
+    def pair_names(self) -> tuple[str, ...]:
+        """``"<role>:<shape> vs <role>:<shape>"`` per checked pair, in priority order."""
+        return self._pair_names
+
+    @property
+    def pair_groups(self) -> tuple[str, ...]:
+        """The group (one of ``GROUPS``) of each pair."""
+        return tuple(GROUPS[g] for g in self._group)
+
+    def check(self, q_R, q_P, include_head_part: bool = False, include_positioner: bool = False) -> CollisionResult:
+        """Filtered exact verdicts for robot joints q_R (N, J) and positioner axes q_P (N, nP).
+
+        By default the head-vs-part pairs (``check_head_vs_part``, once per task point) and the
+        positioner-only pairs (``check_positioner``, once per positioner sample) are left out;
+        with both flags set the verdicts and pairs equal ``check_exact``.
+        """
+        groups = {2, 3, 4, 5} | ({1} if include_head_part else set()) | ({0} if include_positioner else set())
+        q_R, q_P = self._joints(q_R, q_P)
+        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), self._pairs_of(groups), True)
+
+    def check_exact(self, q_R, q_P) -> CollisionResult:
+        """Brute-force reference: every pair of every configuration through fcl, no filter."""
+        q_R, q_P = self._joints(q_R, q_P)
+        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), self._pairs_of(set(range(6))), False)
+
+    def check_head_vs_part(self, T_part_flange, exact: bool = False) -> np.ndarray:
+        """(n,) True where the head body at flange poses T_part_flange (n, 4, 4), in the part
+        frame, touches the part (``exact``: fcl on every pair, no filter)."""
+        T = np.asarray(T_part_flange, dtype=float)
+        if T.ndim != 3 or T.shape[1:] != (4, 4) or not np.isfinite(T).all():
+            raise ValueError(f"T_part_flange must be finite with shape (n, 4, 4), got {T.shape}")
+        heads = [i for i, b in enumerate(self._bodies) if b.role == "head"]
+
+        def poses(s):
+            W = np.tile(np.eye(4), (len(T[s]), len(self._bodies), 1, 1))
+            W[:, heads] = T[s, None] @ self._T_flange_box[heads]
+            W[:, self._part] = self._T_part_box
+            return W
+
+        return self._run(poses, len(T), self._pairs_of({1}), not exact).collides
+
+    def check_positioner(self, q_P, exact: bool = False) -> np.ndarray:
+        """(m,) True where positioner axes q_P (m, nP) collide with the environment, the robot
+        base or the positioner itself (``exact``: fcl on every pair, no filter)."""
+        q_P = self._axes(q_P)
+        return self._run(lambda s: self._poses(None, q_P[s]), len(q_P), self._pairs_of({0}), not exact).collides
+
+    # ------------------------------------------------------------------ construction
+
+    def _make_bodies(self, cell: Cell, part_mesh: trimesh.Trimesh) -> list[_Body]:
+        """All shapes with their carriers: 0 = world, 1..J robot frames 1..J, J+1.. positioner frames."""
+        robot, pos = cell.robot, cell.positioner
+        bodies: list[_Body] = []
+        self._T_flange_box = []  # per body: box frame in the robot flange frame (tool shapes only)
+
+        def add(shape: Shape, role, mechanism, frame, T_frame_shape, T_world_frame0, geometry=None):
+            if frame == 0:
+                carrier, T_carrier_shape = 0, T_world_frame0 @ T_frame_shape
+            else:
+                carrier = frame if mechanism == "robot" else self._nR + frame
+                T_carrier_shape = T_frame_shape
+            T_shape_box, half, radius, cover_c, cover_r, geom = _bounds(shape) if geometry is None else geometry
+            bodies.append(_Body(f"{role}:{shape.name}", role, mechanism, frame, carrier,
+                                T_carrier_shape @ T_shape_box, half, radius, cover_c, cover_r, geom))
+            self._T_flange_box.append(shape.T_parent_shape @ T_shape_box if role in ("head", "roller") else np.eye(4))
+
+        for k, shapes in enumerate(robot.link_shapes):
+            for s in shapes:
+                add(s, "robot", "robot", k, s.T_parent_shape, cell.T_world_robot)
+        k_tip, T_frame_flange = robot.chain.link_frame[-1], robot.chain.T_frame_link[-1]
+        for role, shapes in (("head", cell.tool.body), ("roller", cell.tool.roller)):
+            for s in shapes:
+                add(s, role, "robot", k_tip, T_frame_flange @ s.T_parent_shape, cell.T_world_robot)
+        for k, shapes in enumerate(pos.link_shapes):
+            for s in shapes:
+                add(s, "positioner", "positioner", k, s.T_parent_shape, cell.T_world_positioner)
+        k_pf, T_frame_pflange = pos.chain.link_frame[-1], pos.chain.T_frame_link[-1]
+        for s in cell.fixtures:
+            add(s, "fixture", "positioner", k_pf, T_frame_pflange @ s.T_parent_shape, cell.T_world_positioner)
+        part_shape = Shape(cell.part.mesh_file.name, "mesh", (1.0,), cell.part.T_pflange_part)
+        add(part_shape, "part", "positioner", k_pf, T_frame_pflange @ part_shape.T_parent_shape,
+            cell.T_world_positioner, _mesh_bounds(part_mesh.vertices, part_mesh.faces))
+        for s in cell.environment:
+            add(s, "environment", "world", 0, s.T_parent_shape, np.eye(4))
+        self._T_flange_box = np.stack(self._T_flange_box)
+        return bodies
+
+    def _make_pairs(self) -> None:
+        """Classify every pair of bodies; check the static ones; allow-list touching adjacent ones."""
+        candidates, static, adjacent = [], [], []
+        n = len(self._bodies)
+        for i in range(n):
+            for j in range(i + 1, n):
+                a, b = (j, i) if self._bodies[i].role == "part" else (i, j)  # the part is always b
+                group = _group(self._bodies[a], self._bodies[b])
+                if group == "static":
+                    static.append((a, b))
+                elif group is not None:
+                    candidates.append((GROUPS.index(group), a, b))
+                    A, B = self._bodies[a], self._bodies[b]
+                    if A.mechanism == B.mechanism and abs(A.frame - B.frame) == 1:
+                        adjacent.append((a, b))
+        W = self._poses(self._home(self.cell.robot.limits)[None], self._home(self.cell.positioner.limits)[None])[0]
+        for a, b in static:
+            if self._touch(W, a, b, 0.0):
+                raise ConfigError(
+                    f"cell '{self.cell.name}': {self._bodies[a].name} collides with {self._bodies[b].name} in "
+                    "every configuration (they do not move relative to each other); move or resize one of them")
+        allowed = self._always_touching(adjacent)
+        candidates = sorted(c for c in candidates if (c[1], c[2]) not in allowed)
+        self._group = np.array([c[0] for c in candidates], dtype=int)
+        self._pa = np.array([c[1] for c in candidates], dtype=int)
+        self._pb = np.array([c[2] for c in candidates], dtype=int)
+        self._pair_names = tuple(f"{self._bodies[a].name} vs {self._bodies[b].name}" for _, a, b in candidates)
+        if len(candidates) > np.iinfo(np.int16).max:
+            raise ConfigError(f"cell '{self.cell.name}': {len(candidates)} collision pairs; use fewer shapes")
+        smaller_a = self._radius[self._pa] <= self._radius[self._pb]
+        self._small = np.where(smaller_a, self._pa, self._pb)
+        self._large = np.where(smaller_a, self._pb, self._pa)
+
+    def _always_touching(self, adjacent: list[tuple[int, int]]) -> set[tuple[int, int]]:
+        """Adjacent pairs within CONTACT_TOL at the zero pose and at every seeded random pose."""
+        rng = np.random.default_rng(0)
+        lim_R, lim_P = self.cell.robot.limits, self.cell.positioner.limits
+        q_R = np.vstack([self._home(lim_R), lim_R.sample(rng, ALLOW_LIST_POSES)])
+        q_P = np.vstack([self._home(lim_P), lim_P.sample(rng, ALLOW_LIST_POSES)])
+        W = self._poses(q_R, q_P)
+        return {(a, b) for a, b in adjacent if all(self._touch(W[k], a, b, CONTACT_TOL) for k in range(len(W)))}
+
+    @staticmethod
+    def _home(limits) -> np.ndarray:
+        """The zero pose clipped into the limits (J,)."""
+        return np.clip(0.0, limits.lower, limits.upper)
+
+    def _touch(self, W, a: int, b: int, tol: float) -> bool:
+        """fcl: bodies a and b at poses W (S, 4, 4) overlap or are closer than tol."""
+        oa, ob = self._objects[a], self._objects[b]
+        _pose(oa, W[a])
+        _pose(ob, W[b])
+        hit = fcl.collide(oa, ob, self._request) > 0
+        if not hit and tol > 0:
+            hit = fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult()) <= tol
+        for obj, body in ((oa, self._bodies[a]), (ob, self._bodies[b])):
+            if body.carrier == 0:
+                _pose(obj, body.T_carrier_box)
+        return hit
+
+    # ------------------------------------------------------------------ evaluation
+
+    def _joints(self, q_R, q_P):
+        q_R = np.asarray(q_R, dtype=float)
+        q_P = self._axes(q_P)
+        if q_R.ndim != 2 or q_R.shape != (len(q_P), self._nR) or not np.isfinite(q_R).all():
+            raise ValueError(f"q_R must be finite with shape ({len(q_P)}, {self._nR}), got {q_R.shape}")
+        return q_R, q_P
+
+    def _axes(self, q_P):
+        q_P = np.asarray(q_P, dtype=float)
+        if q_P.ndim != 2 or q_P.shape[1] != self._nP or not np.isfinite(q_P).all():
+            raise ValueError(f"q_P must be finite with shape (N, {self._nP}), got {q_P.shape}")
+        return q_P
+
+    def _pairs_of(self, groups: set[int]) -> np.ndarray:
+        return np.flatnonzero(np.isin(self._group, sorted(groups)))
+
+    def _poses(self, q_R, q_P) -> np.ndarray:
+        """World poses (N, S, 4, 4) of every body's box frame; robot bodies stay at identity
+        when q_R is None (only positioner-only pairs may then be evaluated)."""
+        n = len(q_P)
+        C = np.tile(np.eye(4), (n, 1 + self._nR + self._nP, 1, 1))
+        if q_R is not None:
+            C[:, 1:1 + self._nR] = self.cell.T_world_robot @ self.cell.robot.chain.link_frames(q_R)[:, 1:]
+        C[:, 1 + self._nR:] = self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P)[:, 1:]
+        return C[:, self._carrier] @ self._T_cb
+
+    def _run(self, poses, n: int, pairs: np.ndarray, filtered: bool) -> CollisionResult:
+        """Evaluate ``pairs`` for n nodes in chunks; ``poses(slice)`` gives the chunk's (M, S, 4, 4)."""
+        collides = np.zeros(n, dtype=bool)
+        pair = np.full(n, -1, dtype=np.int16)
+        tests = np.zeros(n, dtype=np.int32)
+        for start in range(0, n, CHUNK):
+            s = slice(start, min(start + CHUNK, n))
+            W = poses(s)
+            if filtered:
+                nodes, items = self._filter(W, pairs)
+            else:
+                nodes, items = np.repeat(np.arange(len(W)), len(pairs)), np.tile(pairs, len(W))
+            pair[s], tests[s] = self._exact(W, nodes, items)
+        collides[:] = pair >= 0
+        return CollisionResult(collides, pair, self._pair_names, tests)
+
+    def _filter(self, W: np.ndarray, pairs: np.ndarray):
+        """(node, pair) items (sorted by node, then priority) that no filter could clear."""
+        a, b = self._pa[pairs], self._pb[pairs]
+        c = W[:, :, :3, 3]
+        d = c[:, a] - c[:, b]
+        reach = self._radius[a] + self._radius[b] + EPS
+        nodes, k = np.nonzero(np.einsum("npi,npi->np", d, d) <= reach * reach)
+        items = pairs[k]
+
+        s, l = self._small[items], self._large[items]
+        keep = _sphere_box_maybe(W[nodes, s, :3, 3], self._radius[s], W[nodes, l], self._half[l])
+        nodes, items = nodes[keep], items[keep]
+
+        a, b = self._pa[items], self._pb[items]
+        keep = _boxes_maybe(W[nodes, a], self._half[a], W[nodes, b], self._half[b])
+        nodes, items = nodes[keep], items[keep]
+
+        at_part = np.flatnonzero(self._pb[items] == self._part)
+        if len(at_part):
+            n_, o = nodes[at_part], self._pa[items[at_part]]
+            T = se3.inv(W[n_, self._part]) @ W[n_, o]  # other body's box in the part's box frame
+            centres = np.einsum("mij,mkj->mki", T[:, :3, :3], self._cover_c[o]) + T[:, None, :3, 3]
+            clear = np.all(self._sdf.lower_bound(centres) > self._cover_r[o] + EPS, axis=1)
+            keep = np.ones(len(items), dtype=bool)
+            keep[at_part[clear]] = False
+            nodes, items = nodes[keep], items[keep]
+        order = np.lexsort((items, nodes))
+        return nodes[order], items[order]
+
+    def _exact(self, W: np.ndarray, nodes: np.ndarray, items: np.ndarray):
+        """fcl on (node, pair) items sorted by node then priority, stopping at a node's first hit:
+        first colliding pair (M,) int16 (-1 = none) and fcl tests (M,) per node."""
+        pair = np.full(len(W), -1, dtype=np.int16)
+        tests = np.zeros(len(W), dtype=np.int32)
+        pa, pb, objects, static = self._pa.tolist(), self._pb.tolist(), self._objects, self._static
+        posed = [-1] * len(objects)
+        done = -1
+        for n, p in zip(nodes.tolist(), items.tolist()):
+            if n == done:
+                continue
+            a, b = pa[p], pb[p]
+            for i in (a, b):
+                if not static[i] and posed[i] != n:
+                    _pose(objects[i], W[n, i])
+                    posed[i] = n
+            tests[n] += 1
+            if fcl.collide(objects[a], objects[b], self._request):
+                pair[n], done = p, n
+        return pair, tests
+
+
+def _group(A: _Body, B: _Body) -> str | None:
+    """Group of a pair (see the module docstring), "static" for a pair fixed relative to itself,
+    None for a pair that is never checked. B is the part if either is."""
+    robot_side = ("robot", "head", "roller")
+    if A.mechanism == B.mechanism == "world":
+        return None
+    if A.mechanism == B.mechanism:
+        if A.frame != B.frame:
+            return "robot-self" if A.mechanism == "robot" else "positioner"
+        return "static" if B.role == "part" else None
+    if A.role not in robot_side and B.role in robot_side:
+        A, B = B, A
+    if A.role not in robot_side:  # positioner side vs environment
+        return "static" if A.frame == 0 and B.frame == 0 else "positioner"
+    if A.frame == 0:  # robot base
+        return "static" if B.frame == 0 else "positioner"
+    if B.role == "part":
+        return {"head": "head-part", "roller": None}.get(A.role, "robot-part")
+    return "robot-environment" if B.role == "environment" else "robot-positioner"
+
+
+def _pose(obj, T: np.ndarray) -> None:
+    obj.setRotation(T[:3, :3])
+    obj.setTranslation(T[:3, 3])
+
+
+def _translation(p) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
+
+
+def _bounds(shape: Shape):
+    """(T_shape_box, half (3,), radius, cover centres (K, 3), cover radii (K,), fcl geometry)."""
+    if shape.kind == "box":
+        half = np.asarray(shape.size, dtype=float) / 2
+        c, r = _cover(half)
+        return np.eye(4), half, float(np.linalg.norm(half)), c, r, fcl.Box(*shape.size)
+    if shape.kind == "cylinder":
+        radius, length = shape.size
+        half = np.array([radius, radius, length / 2])
+        c, r = _cover(half)
+        cell = half / np.ceil(2 * half / _cover_edge(half) - 1e-9)
+        gap = np.maximum(np.abs(c[:, :2]) - cell[:2], 0.0)
+        keep = np.einsum("ki,ki->k", gap, gap) < radius * radius  # cells that meet the cylinder
+        return np.eye(4), half, float(np.hypot(radius, length / 2)), c[keep], r[keep], fcl.Cylinder(radius, length)
+    if shape.kind == "sphere":
+        radius = shape.size[0]
+        return np.eye(4), np.full(3, radius), radius, np.zeros((1, 3)), np.array([radius]), fcl.Sphere(radius)
+    try:
+        mesh = trimesh.load(str(shape.mesh_file), force="mesh", process=False)
+    except Exception as e:
+        raise ConfigError(f"{shape.mesh_file}: cannot read the mesh of shape '{shape.name}' "
+                          f"({type(e).__name__}: {e})") from None
+    return _mesh_bounds(np.asarray(mesh.vertices, dtype=float) * shape.size[0], np.asarray(mesh.faces))
+
+
+def _mesh_bounds(vertices: np.ndarray, faces: np.ndarray):
+    """``_bounds`` of a triangle mesh: its axis-aligned box and a BVH centred on it."""
+    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    centre, half = (lo + hi) / 2, (hi - lo) / 2
+    local = vertices - centre
+    bvh = fcl.BVHModel()
+    bvh.beginModel(len(local), len(faces))
+    bvh.addSubModel(local, faces)
+    bvh.endModel()
+    c, r = _cover(half)
+    return _translation(centre), half, float(np.linalg.norm(local, axis=1).max()), c, r, bvh
+
+
+def _cover_edge(half: np.ndarray) -> float:
+    return max(2 * half.min(), 2 * half.max() / MAX_SPLIT)
+
+
+def _cover(half: np.ndarray):
+    """Spheres (centres (K, 3), radii (K,)) covering the box of half extents ``half``: the
+    circumspheres of a grid of near-cubic cells."""
+    n = np.ceil(2 * half / _cover_edge(half) - 1e-9).astype(int)
+    cell = half / n
+    axes = [-half[i] + cell[i] * (2 * np.arange(n[i]) + 1) for i in range(3)]
+    centres = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    return centres, np.full(len(centres), np.linalg.norm(cell))
+
+
+def _sphere_box_maybe(c: np.ndarray, r: np.ndarray, T_box: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """(M,) False where spheres (centres (M, 3), radii (M,)) clear boxes (poses (M, 4, 4), half
+    extents (M, 3)) by more than EPS."""
+    local = np.einsum("mji,mj->mi", T_box[:, :3, :3], c - T_box[:, :3, 3])
+    gap = np.maximum(np.abs(local) - half, 0.0)
+    reach = r + EPS
+    return np.einsum("mi,mi->m", gap, gap) <= reach * reach
+
+
+_NEXT, _PREV = np.array([1, 2, 0]), np.array([2, 0, 1])
+
+
+def _boxes_maybe(TA: np.ndarray, a: np.ndarray, TB: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(M,) False where oriented boxes (poses (M, 4, 4), half extents (M, 3)) are separated by
+    more than EPS along one of the 15 separating axes (face normals and edge cross products)."""
+    R = np.einsum("mji,mjk->mik", TA[:, :3, :3], TB[:, :3, :3])  # B's axes in A's frame
+    t = np.einsum("mji,mj->mi", TA[:, :3, :3], TB[:, :3, 3] - TA[:, :3, 3])
+    absR = np.abs(R) + 1e-9  # keeps nearly parallel edge pairs from giving a false separation
+    sep = np.abs(t) > a + np.einsum("mij,mj->mi", absR, b) + EPS
+    sep |= np.abs(np.einsum("mi,mij->mj", t, R)) > np.einsum("mi,mij->mj", a, absR) + b + EPS
+    i1, i2 = _NEXT, _PREV
+    ra = a[:, i1, None] * absR[:, i2, :] + a[:, i2, None] * absR[:, i1, :]
+    rb = b[:, None, i1] * absR[:, :, i2] + b[:, None, i2] * absR[:, :, i1]
+    d = np.abs(t[:, i2, None] * R[:, i1, :] - t[:, i1, None] * R[:, i2, :])
+    sep |= (d > ra + rb + EPS).reshape(-1, 9).any(axis=1)[:, None]
+    return ~sep.any(axis=1)
+
+
+class _SurfaceDistance:
+    """Lower bound (m) of the distance from points to a triangle surface, from a voxel grid.
+
+    The surface is subdivided to edges ≤ e = cell/2 and the voxels holding a vertex are marked;
+    every surface point lies within e/√3 of a vertex, every vertex within cell·√3/2 of its voxel
+    centre, and every query point within cell·√3/2 of its voxel centre, so the Euclidean distance
+    transform minus cell·√3 + e/√3 never exceeds the true distance. Outside the grid the distance
+    to the surface's bounding box is used (also a lower bound everywhere).
+    """
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, cell: float):
+        lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+        self.centre, self.half = (lo + hi) / 2, (hi - lo) / 2
+        extent = hi - lo + 2 * SDF_MARGIN
+        cell = max(cell, float(np.prod(extent) / SDF_MAX_CELLS) ** (1 / 3))
+        self.shape = np.ceil(extent / cell).astype(int)
+        self.origin = self.centre - self.shape * cell / 2
+        self.cell = cell
+        e = cell / 2
+        dense, _ = trimesh.remesh.subdivide_to_size(vertices, faces, max_edge=e, max_iter=40)
+        idx = np.clip(np.floor((dense - self.origin) / cell).astype(int), 0, self.shape - 1)
+        free = np.ones(self.shape, dtype=bool)
+        free[tuple(idx.T)] = False
+        edt = ndimage.distance_transform_edt(free, sampling=cell)
+        self.bound = (edt - cell * np.sqrt(3) - e / np.sqrt(3)).ravel()
+
+    def lower_bound(self, p: np.ndarray) -> np.ndarray:
+        """Lower bounds (...) of the distance from points p (..., 3) to the surface."""
+        i = np.floor((p - self.origin) / self.cell).astype(np.intp)
+        inside = np.all((i >= 0) & (i < self.shape), axis=-1)
+        flat = np.ravel_multi_index(tuple(np.moveaxis(np.where(inside[..., None], i, 0), -1, 0)), self.shape)
+        grid = np.where(inside, self.bound[flat], -np.inf)
+        gap = np.maximum(np.abs(p - self.centre) - self.half, 0.0)
+        return np.maximum(grid, np.sqrt(np.einsum("...i,...i->...", gap, gap)))

@@ -1,0 +1,69 @@
+"""fp-graph: every robot + positioner state for every task frame of a path."""
+
+import click
+
+from fpcell.cli.common import (common_options, config_options, echo_json, output_option, progress,
+                               reports_errors)
+from fpcell.core.errors import InfeasibleError, UsageError
+
+MAX_LISTED = 20
+
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.argument("path_file", metavar="PATH.npz")
+@output_option
+@click.option("--cell", "cell_name", required=True, metavar="CELL", help="Cell directory or reference cell name.")
+@click.option("--allow-infeasible", is_flag=True, help="Write the graph even if some task points have no admissible node.")
+@click.option("--plot", "plot_file", default=None, metavar="FILE.png",
+              help="Draw the status map (task index × positioner angle, one panel per branch).")
+@config_options
+@common_options
+@reports_errors("fp-graph")
+def main(path_file, output, cell_name, allow_infeasible, plot_file, config_file, overrides, as_json, verbose, quiet):
+    """Sample the positioner, solve every IK branch, and classify every node of PATH.npz as OK,
+    NO_IK, JOINT_LIMIT, SINGULAR, COLLISION or UNCHECKED; write OUTPUT (graph.npz)."""
+    from fpcell.cam.artefact import read_path
+    from fpcell.cell.model import load_cell
+    from fpcell.config import load_stage_config
+    from fpcell.core.digest import digest_bytes, digest_json
+    from fpcell.graph.artefact import write_graph
+    from fpcell.graph.pipeline import build_graph
+    from fpcell.io import read_input_bytes
+
+    if output == "-" and as_json:
+        raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
+    cell = load_cell(cell_name)
+    path = read_path(path_file)
+    # the upstream file's digest; from stdin, the digest of its envelope (the file is gone)
+    path_digest = digest_bytes(read_input_bytes(path_file)) if path_file != "-" else \
+        digest_json(path.envelope.to_dict())
+    section = load_stage_config("graph", config_file, cell.process_file, overrides)
+    source = str(config_file or cell.process_file or "configs/default.yaml")
+    art, infeasible, timing = build_graph(path, path_digest, cell, section, source,
+                                          progress=lambda msg: progress(f"fp-graph: {msg}", quiet))
+    summary = art.envelope.summary
+    report = {"output": output, "infeasible": [vars(p) for p in infeasible], "seconds": round(timing["total_s"], 3),
+              **summary}
+    if infeasible and not allow_infeasible:
+        if as_json:
+            echo_json(report)
+        lines = [f"{p.course_id} point {p.point}: {p.reason}" for p in infeasible[:MAX_LISTED]]
+        more = f" (and {len(infeasible) - MAX_LISTED} more)" if len(infeasible) > MAX_LISTED else ""
+        raise InfeasibleError(f"{len(infeasible)} task points have no admissible node{more}: "
+                              + "; ".join(lines) + "; rerun with --allow-infeasible to write the graph anyway")
+    write_graph(output, art)
+    if plot_file:
+        from fpcell.graph.plot import plot_status
+        plot_status(art, plot_file)
+    if as_json:
+        echo_json(report)
+    elif not quiet:
+        lines = [f"fp-graph: {len(art.courses)} courses, {summary['positioner_samples']} positioner samples × "
+                 f"{summary['branches']} branches, {timing['total_s']:.2f} s -> {output}"]
+        for c in summary["courses"]:
+            st = ", ".join(f"{k} {v}" for k, v in c["by_status"].items() if v)
+            lines.append(f"  {c['id']}: {c['points']} points, {c['nodes']} nodes, admissible {c['admissible']} "
+                         f"(min {c['min_admissible_per_point']} per point); {st}")
+        if infeasible:
+            lines.append(f"  warning: {len(infeasible)} task points without an admissible node (written anyway)")
+        click.echo("\n".join(lines), err=output == "-")

@@ -1,0 +1,107 @@
+"""Node evaluation of the task graph (seed 000 §4.1, Algorithm 1).
+
+For task frames (n, 4, 4) in the part frame and positioner samples (m, nP), every node
+(i, k, b) gets robot joints q_R (base branch b, angles wrapped to (−π, π]), a status (first
+failed test: NO_IK, JOINT_LIMIT, SINGULAR, COLLISION; else OK or UNCHECKED in lazy mode), the
+bit mask of its ±2π turn variants inside the limits and the colliding pair.
+
+The robot target follows the closure equation (7) with the TCP frame = task frame rotated by π
+about X (eq. (4)):
+T_rbase_flange = T_world_rbase⁻¹ · T_world_pbase · FK_P(q_P) · T_pflange_part · T_part_task ·
+Rx(π) · T_flange_tcp⁻¹.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpcell.cell.model import Cell
+from fpcell.core import se3
+from fpcell.graph.config import GraphConfig
+from fpcell.graph.status import Status
+from fpcell.kinematics.branches import turn_mask
+from fpcell.kinematics.positioner import PositionerKinematics
+from fpcell.kinematics.singularity import opw_measures, planar2r_measure
+
+T_TASK_TCP = se3.make_T(se3.rot_x(np.pi), np.zeros(3))
+PLANAR_PLANE_TOL = 1e-6  # m: a planar arm reaches only targets in its plane
+
+
+@dataclass(frozen=True)
+class Nodes:
+    """Node arrays of one batch of task points: q_R (n, m, B, J) float64 rad, status (n, m, B)
+    uint8, turns (n, m, B) uint32 variant masks, pair (n, m, B) int16 (−1 = none)."""
+
+    q_R: np.ndarray
+    status: np.ndarray
+    turns: np.ndarray
+    pair: np.ndarray
+
+
+def part_poses(cell: Cell, grid: np.ndarray) -> np.ndarray:
+    """T_rbase_part (m, 4, 4): the part in the robot base frame for each positioner sample."""
+    T_pbase_pflange = PositionerKinematics(cell.positioner.chain).fk(grid)
+    return se3.inv(cell.T_world_robot) @ cell.T_world_positioner @ T_pbase_pflange @ cell.part.T_pflange_part
+
+
+def part_flange_poses(cell: Cell, frames: np.ndarray) -> np.ndarray:
+    """T_part_flange (n, 4, 4): the flange in the part frame for each task frame (n, 4, 4)."""
+    return frames @ T_TASK_TCP @ se3.inv(cell.tool.T_flange_tcp)
+
+
+def flange_targets(cell: Cell, frames: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """T_rbase_flange (n, m, 4, 4) from task frames (n, 4, 4) and positioner samples (m, nP)."""
+    return np.einsum("kab,ibc->ikac", part_poses(cell, grid), part_flange_poses(cell, frames))
+
+
+def evaluate(cell: Cell, cfg: GraphConfig, frames: np.ndarray, grid: np.ndarray, world=None) -> Nodes:
+    """Evaluate every node of the task points ``frames`` (n, 4, 4) over ``grid`` (m, nP).
+
+    ``world`` is the cell's CollisionWorld (built by the caller once); None with
+    ``cfg.collision == "lazy"`` leaves admissible nodes UNCHECKED.
+    """
+    n, m = len(frames), len(grid)
+    robot = cell.robot
+    T = flange_targets(cell, frames, grid).reshape(n * m, 4, 4)
+    q = robot.ik(T)  # (n·m, B, J)
+    B, J = q.shape[1], q.shape[2]
+    status = np.full((n * m, B), Status.OK, dtype=np.uint8)
+    no_ik = np.isnan(q).any(axis=2)
+    if robot.kinematics_type == "planar2r":
+        no_ik |= (np.abs(T[:, 2, 3]) > PLANAR_PLANE_TOL)[:, None]
+    status[no_ik] = Status.NO_IK
+    turns = turn_mask(q, robot.limits.lower, robot.limits.upper)
+    status[(status == Status.OK) & (turns == 0)] = Status.JOINT_LIMIT
+    open_ = status == Status.OK
+    flat = q[open_]
+    if robot.kinematics_type == "opw":
+        s = opw_measures(robot.kinematics, flat)
+        singular = (s.wrist < cfg.wrist_min) | (s.elbow < cfg.elbow_min) | (s.shoulder < cfg.shoulder_min)
+    else:
+        singular = planar2r_measure(flat) < cfg.planar_min
+    status.reshape(-1)[np.flatnonzero(open_)[singular]] = Status.SINGULAR
+    pair = np.full((n * m, B), -1, dtype=np.int16)
+    if cfg.collision == "lazy" or world is None:
+        status[status == Status.OK] = Status.UNCHECKED
+    else:
+        _collisions(world, cell, frames, grid, q, status, pair)
+    return Nodes(q.reshape(n, m, B, J), status.reshape(n, m, B), turns.reshape(n, m, B), pair.reshape(n, m, B))
+
+
+def _collisions(world, cell: Cell, frames, grid, q, status, pair) -> None:
+    """Mark COLLISION (with the pair) in ``status``/``pair`` (n·m, B) for the OK nodes."""
+    n, m = len(frames), len(grid)
+    B = q.shape[1]
+    head = world.check_head_vs_part(part_flange_poses(cell, frames))  # (n,) by task point only
+    pos = world.check_positioner(grid)                                 # (m,) by positioner sample only
+    point_of, sample_of = np.divmod(np.arange(n * m), m)
+    for verdict, index, where in ((head, point_of, "head"), (pos, sample_of, "positioner")):
+        hit = verdict.collides[index][:, None] & (status == Status.OK)
+        pair[hit] = np.broadcast_to(verdict.pair[index][:, None], hit.shape)[hit]
+        status[hit] = Status.COLLISION
+    rows, branches = np.nonzero(status == Status.OK)
+    if rows.size:
+        res = world.check(q[rows, branches], grid[sample_of[rows]], include_head_part=False,
+                          include_positioner=False)
+        status[rows[res.collides], branches[res.collides]] = Status.COLLISION
+        pair[rows, branches] = np.where(res.collides, res.pair, pair[rows, branches])

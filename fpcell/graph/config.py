@@ -1,0 +1,84 @@
+"""Typed config of fp-graph (the ``graph`` section), SI inside."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpcell.cell.model import Cell
+from fpcell.core.fields import Fields
+
+
+@dataclass(frozen=True)
+class GraphConfig:
+    """Positioner sample values per axis (tuple of (m_a,) arrays, rad), singularity margins,
+    collision mode and course selection patterns."""
+
+    axis_samples: tuple[np.ndarray, ...]
+    wrist_min: float
+    elbow_min: float
+    shoulder_min: float
+    planar_min: float
+    collision: str
+    courses: tuple[str, ...]
+
+    @property
+    def grid(self) -> np.ndarray:
+        """All positioner samples (m, nP), the last axis varying fastest."""
+        mesh = np.meshgrid(*self.axis_samples, indexing="ij")
+        return np.stack([g.ravel() for g in mesh], axis=1)
+
+    @property
+    def grid_shape(self) -> tuple[int, ...]:
+        return tuple(len(a) for a in self.axis_samples)
+
+
+def graph_config(section: dict, cell: Cell, source: str) -> GraphConfig:
+    """Check the effective ``graph`` section against the cell's positioner."""
+    f = Fields(section, source, "graph")
+    axes = f.items("positioner")
+    lim = cell.positioner.limits
+    if len(axes) != len(lim.names):
+        f.fail(f"expected {len(lim.names)} entries (one per axis of the {cell.name} positioner: "
+               f"{', '.join(lim.names)}), got {len(axes)}", "positioner")
+    samples = []
+    for a, name, lo, hi, endless in zip(axes, lim.names, lim.lower, lim.upper, lim.endless):
+        if a.has("axis") and a.string("axis") != name:
+            a.fail(f"expected axis {name} here (axes in base-to-flange order)", "axis")
+        step = np.radians(a.number("step_deg", positive=True))
+        if a.has("range_deg"):
+            r = np.radians(a.vector("range_deg", 2))
+            if not r[0] < r[1]:
+                a.fail("expected [lower, upper] with lower < upper", "range_deg")
+            if not endless and (r[0] < lo - 1e-9 or r[1] > hi + 1e-9):
+                a.fail(f"range {np.degrees(r).round(3).tolist()} deg leaves the axis limits "
+                       f"[{np.degrees(lo):g}, {np.degrees(hi):g}] deg", "range_deg")
+            values = _closed_range(r[0], r[1], step)
+        elif endless:
+            values = -np.pi + step * np.arange(int(np.floor(2 * np.pi / step - 1e-9)) + 1)
+        else:
+            values = _closed_range(lo, hi, step)
+        a.done()
+        samples.append(values)
+    s = f.sub("singularity")
+    cfg = GraphConfig(
+        axis_samples=tuple(samples),
+        wrist_min=s.number("wrist_min", nonnegative=True), elbow_min=s.number("elbow_min", nonnegative=True),
+        shoulder_min=s.number("shoulder_min_m", nonnegative=True), planar_min=s.number("planar_min", nonnegative=True),
+        collision=f.string("collision", choices=("exact", "lazy")),
+        courses=tuple(_strings(f, "courses")))
+    s.done()
+    f.done()
+    return cfg
+
+
+def _closed_range(lo: float, hi: float, step: float) -> np.ndarray:
+    """lo, lo + step, … up to hi (hi itself included when the step divides the range)."""
+    n = int(np.floor((hi - lo) / step + 1e-9))
+    return lo + step * np.arange(n + 1)
+
+
+def _strings(f: Fields, key: str) -> list[str]:
+    value = f.raw(key)
+    if not isinstance(value, list) or not all(isinstance(v, str) and v for v in value):
+        f.fail("expected a list of course ids or patterns", key)
+    return value

@@ -1,0 +1,96 @@
+"""fp-graph as a library call: path artefact + cell + graph config → graph artefact + report."""
+
+import fnmatch
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpcell.cam.artefact import PathArtefact
+from fpcell.cell.model import Cell
+from fpcell.core.digest import digest_json
+from fpcell.core.errors import ConfigError
+from fpcell.graph.artefact import KIND, SCHEMA, CourseGraph, GraphArtefact
+from fpcell.graph.build import evaluate
+from fpcell.graph.config import GraphConfig, graph_config
+from fpcell.graph.status import ADMISSIBLE, STATUS_NAMES, Status
+from fpcell.io import Envelope
+
+CHUNK_NODES = 400_000  # task points are evaluated in batches of about this many nodes
+
+
+@dataclass(frozen=True)
+class Infeasible:
+    """A task point without any admissible node: course, index in the course, dominant reason."""
+
+    course_id: str
+    point: int
+    reason: str
+
+
+def select_courses(path: PathArtefact, patterns: tuple[str, ...], source: str) -> list[int]:
+    """Indices of the path's courses matching any pattern (all if none); error if one matches nothing."""
+    ids = [str(c) for c in path.course_id]
+    if not patterns:
+        return list(range(len(ids)))
+    chosen = set()
+    for pat in patterns:
+        hits = [i for i, cid in enumerate(ids) if fnmatch.fnmatchcase(cid, pat)]
+        if not hits:
+            raise ConfigError(f"{source}: graph.courses: '{pat}' matches no course of the path "
+                              f"(courses: {', '.join(ids[:6])}{', …' if len(ids) > 6 else ''})")
+        chosen.update(hits)
+    return sorted(chosen)
+
+
+def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict, source: str,
+                world=None, progress=None) -> tuple[GraphArtefact, list[Infeasible], dict]:
+    """Evaluate every node of the selected courses. Returns the artefact, the infeasible task
+    points, and timings (s) per phase."""
+    cfg: GraphConfig = graph_config(section, cell, source)
+    if cfg.collision == "exact" and world is None:
+        from fpcell.cell.collision import CollisionWorld
+        world = CollisionWorld(cell)
+    grid = cfg.grid
+    chunk = max(1, CHUNK_NODES // (len(grid) * 8))
+    courses, infeasible = [], []
+    t0 = time.perf_counter()
+    for c in select_courses(path, cfg.courses, source):
+        rows = np.arange(path.course_start[c], path.course_start[c + 1])
+        parts = []
+        for start in range(0, len(rows), chunk):
+            parts.append(evaluate(cell, cfg, path.frames[rows[start:start + chunk]], grid, world))
+            if progress:
+                progress(f"{path.course_id[c]}: {min(start + chunk, len(rows))}/{len(rows)} task points")
+        q_R = np.concatenate([p.q_R for p in parts]).astype(np.float32)
+        status = np.concatenate([p.status for p in parts])
+        counts = np.stack([(status == s).sum(axis=(1, 2)) for s in Status], axis=1).astype(np.int32)
+        cid = str(path.course_id[c])
+        courses.append(CourseGraph(cid, rows - rows[0], q_R, status, np.concatenate([p.turns for p in parts]),
+                                   np.concatenate([p.pair for p in parts]), counts))
+        admissible = counts[:, list(ADMISSIBLE)].sum(axis=1)
+        for i in np.flatnonzero(admissible == 0):
+            reason = STATUS_NAMES[int(np.argmax(counts[i, 1:])) + 1]
+            infeasible.append(Infeasible(cid, int(i), reason))
+    elapsed = time.perf_counter() - t0
+    pair_names = tuple(world.pair_names) if world is not None else ()
+    summary = _summary(courses, infeasible, cfg, grid)
+    inputs = {"path": path_digest, "cell": cell.digest, "config": digest_json({"graph": section})}
+    env = Envelope.new(KIND, SCHEMA, inputs, {"graph": section}, summary)
+    art = GraphArtefact(env, grid, np.array(cfg.grid_shape), STATUS_NAMES, pair_names, tuple(courses))
+    return art, infeasible, {"total_s": elapsed}
+
+
+def _summary(courses: list[CourseGraph], infeasible: list[Infeasible], cfg: GraphConfig, grid) -> dict:
+    per_course = []
+    for c in courses:
+        totals = c.counts.sum(axis=0)
+        per_course.append({
+            "id": c.course_id, "points": int(len(c.path_index)),
+            "nodes": int(c.status.size), "admissible": int(totals[list(ADMISSIBLE)].sum()),
+            "by_status": {name: int(v) for name, v in zip(STATUS_NAMES, totals)},
+            "min_admissible_per_point": int(c.counts[:, list(ADMISSIBLE)].sum(axis=1).min()),
+        })
+    return {"courses": per_course, "positioner_samples": int(len(grid)), "grid_shape": list(cfg.grid_shape),
+            "branches": int(courses[0].status.shape[2]) if courses else 0, "collision": cfg.collision,
+            "infeasible_points": len(infeasible)}
