@@ -33,7 +33,7 @@ def grid(nx: int, ny: int, lx: float, ly: float, jitter: float = 0.0, seed: int 
     return trimesh.Trimesh(np.c_[x.ravel(), y.ravel(), np.zeros(x.size)], faces, process=False)
 
 
-PLATE = Surface.from_mesh(grid(30, 20, 0.6, 0.4, jitter=0.3))
+PLATE = Surface.from_mesh(grid(31, 21, 0.62, 0.42, jitter=0.3))
 
 
 def ply(angle: float = 0.0, **kw) -> PlyConfig:
@@ -56,7 +56,7 @@ def test_flat_plate_sections_are_straight_at_width_and_angle(angle):
     courses = plane_courses(PLATE, ply(angle), WIDTH, 0.0)
     d = np.array([np.cos(angle), np.sin(angle), 0.0])
     m = np.array([-np.sin(angle), np.cos(angle), 0.0])
-    reach = 0.3 * abs(m[0]) + 0.2 * abs(m[1])                     # half extent of the plate along m
+    reach = 0.31 * abs(m[0]) + 0.21 * abs(m[1])                     # half extent of the plate along m
     expected = [k for k in range(-20, 21) if abs(k * WIDTH) < reach]
     offsets = []
     for c in courses:

@@ -7,13 +7,16 @@ spread or bunch up. Metres.
 
 Distance: potpourri3d's signed heat method (``MeshSignedHeatSolver``, Feng & Crane 2024) from
 the reference's exact points on the mesh edges (not nearest vertices). Accuracy, measured: lines
-parallel to a generator of a 0.2 m cylinder within 0.01 mm (5 mm edges); on the mold saddle
-within 0.1 mm of the Euclidean distance to the reference (a close lower bound there) in the
-median, a few mm where the reference meets the boundary obliquely and at points whose nearest
-reference point is its end. Cost: 0.03 s on 5k triangles, 0.2 s on 16k, 4.6 s on 100k.
-Rejected after measuring: the unsigned heat method from nearest vertices
-(``MeshHeatMethodDistanceSolver``, 3-8 % of a 50.8 mm course on 2.5-5 mm edges) and fast
-marching (up to 10 % where fronts run oblique to the triangulation).
+parallel to a generator of a 0.2 m cylinder come out within 0.01 mm (5 mm edges); on the mold
+saddle the median distance is within 0.1 mm of the Euclidean distance to the reference (a close
+lower bound there), and neighbouring courses are 1 ± 0.005 widths apart (plane courses: up to
+1.04). Where a vertex's nearest reference point is an end of the reference (corners the reference
+meets obliquely) the field is a generalised signed distance that continues the courses smoothly,
+not the distance to that end (up to 56 mm off on the mold saddle at 45°). Cost: 0.04 s on 4k
+triangles, 0.25 s on 16k, 1.2 s on 50k, 3.3 s on 100k. Rejected after measuring: the unsigned
+heat method from nearest vertices (``MeshHeatMethodDistanceSolver``: the first neighbour off by
+1-8 % of a 50.8 mm width on 2.6-5.2 mm edges) and fast marching (distances up to 10 % long where
+fronts run oblique to the triangulation).
 """
 
 import numpy as np

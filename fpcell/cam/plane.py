@@ -12,6 +12,8 @@ from fpcell.cam.config import PlyConfig
 from fpcell.cam.polyline import contours, orient, trim
 from fpcell.cam.surface import Surface, SurfaceCurve
 
+GRAZE_TOL_M = 1e-9
+
 
 @dataclass(frozen=True)
 class PlyFrame:
@@ -42,7 +44,8 @@ def ply_frame(surface: Surface, ply: PlyConfig) -> PlyFrame:
 
 def plane_courses(surface: Surface, ply: PlyConfig, width: float, min_length: float) -> list[SurfaceCurve]:
     """Courses of a ``plane`` ply: sections by the planes at ``ply.offsets`` (m along m), or at
-    every k·``width`` (m, k integer) strictly inside the surface's extent along m. Sections are
+    every k·``width`` (m, k integer) inside the surface's extent along m (planes within
+    GRAZE_TOL_M of its extreme are skipped: they would only touch an edge). Sections are
     oriented along d (closed loops counter-clockwise about m, starting at their smallest d
     projection), trimmed to ``ply.boundary``, and pieces shorter than ``min_length`` m dropped.
     Ordered by plane offset, then along d. A plane that misses the surface gives no course."""
@@ -50,7 +53,7 @@ def plane_courses(surface: Surface, ply: PlyConfig, width: float, min_length: fl
     if ply.offsets is None:
         h = (surface.mesh.vertices - frame.origin) @ frame.m
         k = np.arange(np.ceil(h.min() / width), np.floor(h.max() / width) + 1)
-        offsets = k[(k * width > h.min()) & (k * width < h.max())] * width
+        offsets = k[(k * width > h.min() + GRAZE_TOL_M) & (k * width < h.max() - GRAZE_TOL_M)] * width
     else:
         offsets = np.sort(np.asarray(ply.offsets, float))
     return finish_courses(plane_sections(surface, frame, offsets), frame, ply.boundary, min_length)

@@ -21,9 +21,9 @@ def contours(mesh: trimesh.Trimesh, values: np.ndarray, levels: np.ndarray) -> l
     polylines (open pieces end on the mesh boundary; closed loops repeat their first point).
 
     A vertex counts as above a level when its value is >= the level, so a level through
-    vertices still gives simple curves. NaN values leave their triangles out. The mesh must share
-    vertices between neighbouring triangles (as ``load_part_mesh`` gives). Returns, per level in
-    the given order, its polylines in a deterministic order.
+    vertices still gives simple curves. NaN values leave their triangles out. The mesh must be
+    manifold and share vertices between neighbouring triangles (as ``load_part_mesh`` gives).
+    Returns, per level in the given order, its polylines in a deterministic order.
     """
     levels = np.asarray(levels, float)
     order = np.argsort(levels, kind="stable")
@@ -31,7 +31,7 @@ def contours(mesh: trimesh.Trimesh, values: np.ndarray, levels: np.ndarray) -> l
     fv = values[mesh.faces]                                             # (F, 3)
     lo = np.searchsorted(sorted_levels, fv.min(axis=1), side="right")   # first level above the min
     hi = np.searchsorted(sorted_levels, fv.max(axis=1), side="right")   # past the last level <= max
-    count = np.maximum(hi - lo, 0)
+    count = hi - lo
     face = np.repeat(np.arange(len(fv)), count)                         # (P,) one per segment
     first = np.cumsum(count) - count
     level = np.repeat(lo, count) + np.arange(len(face)) - np.repeat(first, count)
@@ -166,22 +166,16 @@ def _runs(mask: np.ndarray) -> list[np.ndarray]:
     return [np.arange(a, b + 1) for a, b in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1))]
 
 
-def reverse(curve: SurfaceCurve) -> SurfaceCurve:
-    """The curve run backwards, keeping ``faces[i]`` the triangle of segment i → i + 1."""
-    faces = curve.faces[:-1][::-1]
-    return SurfaceCurve(curve.points[::-1].copy(), np.append(faces, faces[-1]))
-
-
 def orient(curve: SurfaceCurve, d: np.ndarray, m: np.ndarray) -> SurfaceCurve:
     """Run an open curve along ``d`` (3,) (end − start has a non-negative component on d). Run a
     closed loop counter-clockwise about ``m`` (3,) (its vector area has a non-negative component
     on m) and start it at its point of smallest projection on d (first such point)."""
     p = curve.points
     if not is_closed(curve):
-        return reverse(curve) if (p[-1] - p[0]) @ d < 0 else curve
+        return curve.reversed() if (p[-1] - p[0]) @ d < 0 else curve
     rel = p - p[0]
     if np.cross(rel[:-1], rel[1:]).sum(axis=0) @ m < 0:
-        curve = reverse(curve)
+        curve = curve.reversed()
     ring, faces = curve.points[:-1], curve.faces[:-1]
     j = int(np.argmin(ring @ d))
     idx = np.append(np.roll(np.arange(len(ring)), -j), j)

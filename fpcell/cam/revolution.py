@@ -188,13 +188,14 @@ def _phase_reference(ply: PlyConfig, direction: np.ndarray) -> np.ndarray:
 
 
 def _on_surface(surface: Surface, point: np.ndarray) -> tuple[int, np.ndarray]:
+    """The triangle and point (3,) of the surface closest to ``point`` (3,)."""
     closest, _, faces = trimesh.proximity.closest_point(surface.mesh, point[None])
     return int(faces[0]), closest[0]
 
 
 def _winding(rev: Revolution, point: np.ndarray, alpha: float, ahead: float = 1.0) -> np.ndarray:
-    """Unit tangent (3,) at ``alpha`` rad from the axis, going along ``ahead`` (±1) × the axis and
-    turning right-handed about the axis for α > 0."""
+    """Unit tangent (3,) at ``point`` of the surface of revolution at ``alpha`` rad from the axis,
+    going along ``ahead`` (±1) × the axis and turning right-handed about it for α > 0."""
     radial = point - rev.origin - rev.axial(point[None])[0] * rev.direction
     around = np.cross(rev.direction, radial / np.linalg.norm(radial))
     return ahead * np.cos(alpha) * rev.direction + np.sin(alpha) * around

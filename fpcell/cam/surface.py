@@ -13,7 +13,8 @@ import trimesh
 @dataclass(frozen=True)
 class SurfaceCurve:
     """A polyline on the surface: ``points`` (n, 3) m in the part frame, ``faces`` (n,) index of
-    a triangle of the surface containing each point (an edge point names either triangle)."""
+    a triangle of the surface containing each point. Generators also keep ``faces[i]`` the
+    triangle that holds the whole segment i → i + 1 (the last repeats the one before)."""
 
     points: np.ndarray
     faces: np.ndarray
@@ -28,7 +29,9 @@ class SurfaceCurve:
         return float(np.linalg.norm(np.diff(self.points, axis=0), axis=1).sum())
 
     def reversed(self) -> "SurfaceCurve":
-        return SurfaceCurve(self.points[::-1].copy(), self.faces[::-1].copy())
+        """The curve run backwards, keeping ``faces[i]`` the triangle of segment i → i + 1."""
+        faces = self.faces[:-1][::-1]
+        return SurfaceCurve(self.points[::-1].copy(), np.append(faces, faces[-1]))
 
 
 @dataclass(frozen=True, eq=False)

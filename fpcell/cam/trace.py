@@ -60,7 +60,7 @@ class Tracer:
         twin = _twins(faces)
         angles = mesh.face_angles                                      # (F, 3) rad at each corner
         self.surface = surface
-        self._origin, self._x, self._y, self._corners = tri[:, 0], x, y, corners
+        self._faces, self._origin, self._x, self._y, self._corners = faces, tri[:, 0], x, y, corners
         self._v0 = faces.ravel()                                       # (3F,) corner k of each half-edge
         self._v1 = np.roll(faces, -1, axis=1).ravel()
         total = np.bincount(faces.ravel(), angles.ravel(), len(mesh.vertices))
@@ -96,11 +96,8 @@ class Tracer:
         f, cands = face, (0, 1, 2)
         corner = self._corner_at(face, qx, qy)
         if corner >= 0:                                # start on a vertex: pick the triangle ahead
-            e = 3 * face + corner
-            start = self.surface.mesh.vertices[self._vertex[e]]
-            turn = math.atan2(self._ux[e] * dy - self._uy[e] * dx, self._ux[e] * dx + self._uy[e] * dy)
-            total = self._total[self._vertex[e]]
-            left = self._leave(face, corner, turn if math.isnan(total) else turn * total / (2 * math.pi))
+            start = self.surface.mesh.vertices[self._vertex[3 * face + corner]]
+            left = self._from_vertex(face, corner, d)
             if left is None:                           # a boundary vertex, heading off the surface
                 return SurfaceCurve(start[None], np.array([face]))
             f, corner, dx, dy = left
@@ -181,6 +178,24 @@ class Tracer:
             if hit.size:
                 return _curve(pts[:hit[0] + 1], faces)
         return _curve(pts, faces)
+
+    def _from_vertex(self, face: int, corner: int, d: np.ndarray) -> tuple[int, int, float, float] | None:
+        """Leave the vertex at ``corner`` of ``face`` into the triangle around it that ``d`` (3,),
+        projected into each triangle's plane, points into (or misses least): as `_leave`."""
+        v = self._vertex[3 * face + corner]
+        best = (math.inf, face, corner, 0.0)
+        for g in np.flatnonzero((self._faces == v).any(axis=1)).tolist():
+            k = int(np.flatnonzero(self._faces[g] == v)[0])
+            e = 3 * g + k
+            dx, dy = float(d @ self._x[g]), float(d @ self._y[g])
+            turn = math.atan2(self._ux[e] * dy - self._uy[e] * dx, self._ux[e] * dx + self._uy[e] * dy)
+            miss = max(-turn, turn - self._angle[e], 0.0)
+            if miss < best[0]:
+                best = (miss, g, k, min(max(turn, 0.0), self._angle[e]))
+        miss, g, k, turn = best
+        if miss > 1e-9 and math.isnan(self._total[v]):
+            return None
+        return self._leave(g, k, turn)
 
     def _leave(self, face: int, corner: int, turn: float) -> tuple[int, int, float, float] | None:
         """Leave the vertex at ``corner`` of ``face`` at angle ``turn`` rad from the face's edge

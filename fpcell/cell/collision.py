@@ -63,7 +63,8 @@ SDF_CELL = 0.02         # m: voxel edge of the part distance grid (grown to stay
 SDF_MARGIN = 0.3        # m: the grid covers the part's box grown by this on every side
 SDF_MAX_CELLS = 4_000_000
 MAX_SPLIT = 4           # at most this many covering spheres along each edge of a shape's box
-CHUNK = 4096            # nodes per vectorised batch
+CHUNK = 512             # nodes per vectorised batch (small enough for the temporaries to stay in cache)
+_FIXED, _AT_PART, _MOVING = range(3)  # pair kinds: b world-fixed, b the part, both moving
 
 
 @dataclass(frozen=True)
@@ -102,32 +103,29 @@ class CollisionWorld:
 
     def __init__(self, cell: Cell, sdf_cell: float = SDF_CELL):
         self.cell = cell
-        robot, pos = cell.robot, cell.positioner
-        self._nR, self._nP = robot.chain.n_joints, pos.chain.n_joints
+        self._nR, self._nP = cell.robot.chain.n_joints, cell.positioner.chain.n_joints
         part_mesh = load_part_mesh(cell.part.mesh_file, cell.part.scale).mesh
         self._bodies = self._make_bodies(cell, part_mesh)
         self._part = next(i for i, b in enumerate(self._bodies) if b.role == "part")
-        part_box = self._bodies[self._part]
-        self._T_part_box = se3.inv(cell.T_world_positioner) @ part_box.T_carrier_box if part_box.carrier == 0 \
-            else _translation(part_mesh.bounds.mean(axis=0))
+        self._T_part_box = _translation(part_mesh.bounds.mean(axis=0))  # part's box in the part frame
         self._sdf = _SurfaceDistance(part_mesh.vertices - part_mesh.bounds.mean(axis=0), part_mesh.faces, sdf_cell)
 
-        self._carrier = np.array([b.carrier for b in self._bodies])
-        self._T_cb = np.stack([b.T_carrier_box for b in self._bodies])
-        self._half = np.stack([b.half for b in self._bodies])
-        self._radius = np.array([b.radius for b in self._bodies])
-        k = max(len(b.cover_r) for b in self._bodies)
-        self._cover_c = np.zeros((len(self._bodies), k, 3))
-        self._cover_r = np.full((len(self._bodies), k), -np.inf)  # padding: always clear
-        for i, b in enumerate(self._bodies):
+        bodies = self._bodies
+        self._carrier = np.array([b.carrier for b in bodies])
+        self._moving = np.flatnonzero(self._carrier > 0)
+        T_cb = np.stack([b.T_carrier_box for b in bodies])
+        self._R_cb, self._t_cb = T_cb[:, :3, :3].copy(), T_cb[:, :3, 3].copy()
+        self._half = np.stack([b.half for b in bodies])
+        self._radius = np.array([b.radius for b in bodies])
+        k = max(len(b.cover_r) for b in bodies)
+        self._cover_c = np.zeros((len(bodies), k, 3))
+        self._cover_r = np.full((len(bodies), k), -np.inf)  # padding: always clear
+        for i, b in enumerate(bodies):
             self._cover_c[i, :len(b.cover_r)], self._cover_r[i, :len(b.cover_r)] = b.cover_c, b.cover_r
-        self._static = [b.carrier == 0 for b in self._bodies]
-        self._objects = [fcl.CollisionObject(b.geometry) for b in self._bodies]
+        self._objects = [fcl.CollisionObject(b.geometry) for b in bodies]
         self._request = fcl.CollisionRequest()
-        for obj, b in zip(self._objects, self._bodies):
-            if b.carrier == 0:
-                _pose(obj, b.T_carrier_box)
-
+        for i in np.flatnonzero(self._carrier == 0):
+            _pose(self._objects[i], self._R_cb[i], self._t_cb[i])
         self._make_pairs()
 
     # ------------------------------------------------------------------ public API
@@ -151,12 +149,12 @@ class CollisionWorld:
         """
         groups = {2, 3, 4, 5} | ({1} if include_head_part else set()) | ({0} if include_positioner else set())
         q_R, q_P = self._joints(q_R, q_P)
-        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), self._pairs_of(groups), True)
+        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), groups, True)
 
     def check_exact(self, q_R, q_P) -> CollisionResult:
         """Brute-force reference: every pair of every configuration through fcl, no filter."""
         q_R, q_P = self._joints(q_R, q_P)
-        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), self._pairs_of(set(range(6))), False)
+        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), set(range(len(GROUPS))), False)
 
     def check_head_vs_part(self, T_part_flange, exact: bool = False) -> np.ndarray:
         """(n,) True where the head body at flange poses T_part_flange (n, 4, 4), in the part
@@ -167,18 +165,20 @@ class CollisionWorld:
         heads = [i for i, b in enumerate(self._bodies) if b.role == "head"]
 
         def poses(s):
-            W = np.tile(np.eye(4), (len(T[s]), len(self._bodies), 1, 1))
-            W[:, heads] = T[s, None] @ self._T_flange_box[heads]
-            W[:, self._part] = self._T_part_box
-            return W
+            R = np.tile(np.eye(3), (len(T[s]), len(self._bodies), 1, 1))
+            t = np.zeros((len(T[s]), len(self._bodies), 3))
+            T_part_box = T[s, None] @ self._T_flange_box[heads]
+            R[:, heads], t[:, heads] = T_part_box[..., :3, :3], T_part_box[..., :3, 3]
+            R[:, self._part], t[:, self._part] = self._T_part_box[:3, :3], self._T_part_box[:3, 3]
+            return R, t
 
-        return self._run(poses, len(T), self._pairs_of({1}), not exact).collides
+        return self._run(poses, len(T), {1}, not exact).collides
 
     def check_positioner(self, q_P, exact: bool = False) -> np.ndarray:
         """(m,) True where positioner axes q_P (m, nP) collide with the environment, the robot
         base or the positioner itself (``exact``: fcl on every pair, no filter)."""
         q_P = self._axes(q_P)
-        return self._run(lambda s: self._poses(None, q_P[s]), len(q_P), self._pairs_of({0}), not exact).collides
+        return self._run(lambda s: self._poses(None, q_P[s]), len(q_P), {0}, not exact).collides
 
     # ------------------------------------------------------------------ construction
 
@@ -186,18 +186,18 @@ class CollisionWorld:
         """All shapes with their carriers: 0 = world, 1..J robot frames 1..J, J+1.. positioner frames."""
         robot, pos = cell.robot, cell.positioner
         bodies: list[_Body] = []
-        self._T_flange_box = []  # per body: box frame in the robot flange frame (tool shapes only)
+        T_flange_box = []  # per body: box frame in the robot flange frame (tool shapes only)
 
-        def add(shape: Shape, role, mechanism, frame, T_frame_shape, T_world_frame0, geometry=None):
+        def add(shape: Shape, role, mechanism, frame, T_frame_shape, T_world_frame0, bounds=None):
             if frame == 0:
                 carrier, T_carrier_shape = 0, T_world_frame0 @ T_frame_shape
             else:
                 carrier = frame if mechanism == "robot" else self._nR + frame
                 T_carrier_shape = T_frame_shape
-            T_shape_box, half, radius, cover_c, cover_r, geom = _bounds(shape) if geometry is None else geometry
+            T_shape_box, half, radius, cover_c, cover_r, geometry = _bounds(shape) if bounds is None else bounds
             bodies.append(_Body(f"{role}:{shape.name}", role, mechanism, frame, carrier,
-                                T_carrier_shape @ T_shape_box, half, radius, cover_c, cover_r, geom))
-            self._T_flange_box.append(shape.T_parent_shape @ T_shape_box if role in ("head", "roller") else np.eye(4))
+                                T_carrier_shape @ T_shape_box, half, radius, cover_c, cover_r, geometry))
+            T_flange_box.append(shape.T_parent_shape @ T_shape_box if role in ("head", "roller") else np.eye(4))
 
         for k, shapes in enumerate(robot.link_shapes):
             for s in shapes:
@@ -217,38 +217,44 @@ class CollisionWorld:
             cell.T_world_positioner, _mesh_bounds(part_mesh.vertices, part_mesh.faces))
         for s in cell.environment:
             add(s, "environment", "world", 0, s.T_parent_shape, np.eye(4))
-        self._T_flange_box = np.stack(self._T_flange_box)
+        self._T_flange_box = np.stack(T_flange_box)
         return bodies
 
     def _make_pairs(self) -> None:
-        """Classify every pair of bodies; check the static ones; allow-list touching adjacent ones."""
+        """Classify every pair of bodies; check the static ones; allow-list touching adjacent ones.
+        In a pair (a, b), b is the part if either is, else the world-fixed body if either is."""
         candidates, static, adjacent = [], [], []
-        n = len(self._bodies)
-        for i in range(n):
-            for j in range(i + 1, n):
-                a, b = (j, i) if self._bodies[i].role == "part" else (i, j)  # the part is always b
-                group = _group(self._bodies[a], self._bodies[b])
+        for i in range(len(self._bodies)):
+            for j in range(i + 1, len(self._bodies)):
+                A, B = self._bodies[i], self._bodies[j]
+                a, b = (j, i) if A.role == "part" or (A.carrier == 0 and B.role != "part") else (i, j)
+                A, B = self._bodies[a], self._bodies[b]
+                group = _group(A, B)
                 if group == "static":
                     static.append((a, b))
                 elif group is not None:
                     candidates.append((GROUPS.index(group), a, b))
-                    A, B = self._bodies[a], self._bodies[b]
                     if A.mechanism == B.mechanism and abs(A.frame - B.frame) == 1:
                         adjacent.append((a, b))
-        W = self._poses(self._home(self.cell.robot.limits)[None], self._home(self.cell.positioner.limits)[None])[0]
+        R, t = self._poses(self._home(self.cell.robot.limits)[None], self._home(self.cell.positioner.limits)[None])
         for a, b in static:
-            if self._touch(W, a, b, 0.0):
+            if self._touch(R[0], t[0], a, b, 0.0):
                 raise ConfigError(
                     f"cell '{self.cell.name}': {self._bodies[a].name} collides with {self._bodies[b].name} in "
                     "every configuration (they do not move relative to each other); move or resize one of them")
         allowed = self._always_touching(adjacent)
         candidates = sorted(c for c in candidates if (c[1], c[2]) not in allowed)
+        if len(candidates) > np.iinfo(np.int16).max:
+            raise ConfigError(f"cell '{self.cell.name}': {len(candidates)} collision pairs; use fewer shapes")
         self._group = np.array([c[0] for c in candidates], dtype=int)
         self._pa = np.array([c[1] for c in candidates], dtype=int)
         self._pb = np.array([c[2] for c in candidates], dtype=int)
         self._pair_names = tuple(f"{self._bodies[a].name} vs {self._bodies[b].name}" for _, a, b in candidates)
-        if len(candidates) > np.iinfo(np.int16).max:
-            raise ConfigError(f"cell '{self.cell.name}': {len(candidates)} collision pairs; use fewer shapes")
+        self._kind = np.where(self._pb == self._part, _AT_PART, np.where(self._carrier[self._pb] == 0, _FIXED, _MOVING))
+        fixed = np.unique(self._pb[self._kind == _FIXED])  # world-fixed bodies b: rotations side by side
+        self._fixed_col = np.searchsorted(fixed, self._pb)
+        self._fixed_R = np.concatenate(list(self._R_cb[fixed]) or [np.zeros((3, 0))], axis=1)
+        self._fixed_t = np.einsum("fj,fji->fi", self._t_cb[fixed], self._R_cb[fixed])  # box centres, rotated
         smaller_a = self._radius[self._pa] <= self._radius[self._pb]
         self._small = np.where(smaller_a, self._pa, self._pb)
         self._large = np.where(smaller_a, self._pb, self._pa)
@@ -259,26 +265,23 @@ class CollisionWorld:
         lim_R, lim_P = self.cell.robot.limits, self.cell.positioner.limits
         q_R = np.vstack([self._home(lim_R), lim_R.sample(rng, ALLOW_LIST_POSES)])
         q_P = np.vstack([self._home(lim_P), lim_P.sample(rng, ALLOW_LIST_POSES)])
-        W = self._poses(q_R, q_P)
-        return {(a, b) for a, b in adjacent if all(self._touch(W[k], a, b, CONTACT_TOL) for k in range(len(W)))}
+        R, t = self._poses(q_R, q_P)
+        return {(a, b) for a, b in adjacent
+                if all(self._touch(R[k], t[k], a, b, CONTACT_TOL) for k in range(len(q_R)))}
 
     @staticmethod
     def _home(limits) -> np.ndarray:
         """The zero pose clipped into the limits (J,)."""
         return np.clip(0.0, limits.lower, limits.upper)
 
-    def _touch(self, W, a: int, b: int, tol: float) -> bool:
-        """fcl: bodies a and b at poses W (S, 4, 4) overlap or are closer than tol."""
+    def _touch(self, R, t, a: int, b: int, tol: float) -> bool:
+        """fcl: bodies a and b at poses R (S, 3, 3), t (S, 3) overlap or are closer than tol."""
         oa, ob = self._objects[a], self._objects[b]
-        _pose(oa, W[a])
-        _pose(ob, W[b])
-        hit = fcl.collide(oa, ob, self._request) > 0
-        if not hit and tol > 0:
-            hit = fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult()) <= tol
-        for obj, body in ((oa, self._bodies[a]), (ob, self._bodies[b])):
-            if body.carrier == 0:
-                _pose(obj, body.T_carrier_box)
-        return hit
+        _pose(oa, R[a], t[a])
+        _pose(ob, R[b], t[b])
+        if fcl.collide(oa, ob, self._request):
+            return True
+        return tol > 0 and fcl.distance(oa, ob, fcl.DistanceRequest(), fcl.DistanceResult()) <= tol
 
     # ------------------------------------------------------------------ evaluation
 
@@ -295,70 +298,88 @@ class CollisionWorld:
             raise ValueError(f"q_P must be finite with shape (N, {self._nP}), got {q_P.shape}")
         return q_P
 
-    def _pairs_of(self, groups: set[int]) -> np.ndarray:
-        return np.flatnonzero(np.isin(self._group, sorted(groups)))
-
-    def _poses(self, q_R, q_P) -> np.ndarray:
-        """World poses (N, S, 4, 4) of every body's box frame; robot bodies stay at identity
-        when q_R is None (only positioner-only pairs may then be evaluated)."""
+    def _poses(self, q_R, q_P):
+        """World poses of every body's box frame: rotations (N, S, 3, 3) and origins (N, S, 3).
+        Robot bodies stay at the world origin when q_R is None (positioner-only pairs)."""
         n = len(q_P)
-        C = np.tile(np.eye(4), (n, 1 + self._nR + self._nP, 1, 1))
+        frames = np.tile(np.eye(4), (n, 1 + self._nR + self._nP, 1, 1))
         if q_R is not None:
-            C[:, 1:1 + self._nR] = self.cell.T_world_robot @ self.cell.robot.chain.link_frames(q_R)[:, 1:]
-        C[:, 1 + self._nR:] = self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P)[:, 1:]
-        return C[:, self._carrier] @ self._T_cb
+            frames[:, 1:1 + self._nR] = self.cell.T_world_robot @ self.cell.robot.chain.link_frames(q_R)[:, 1:]
+        frames[:, 1 + self._nR:] = self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P)[:, 1:]
+        R = np.empty((n, len(self._bodies), 3, 3))
+        t = np.empty((n, len(self._bodies), 3))
+        R[:], t[:] = self._R_cb, self._t_cb
+        m = self._moving
+        F = frames[:, self._carrier[m]]
+        R[:, m] = F[..., :3, :3] @ self._R_cb[m]
+        t[:, m] = (F[..., :3, :3] @ self._t_cb[m, :, None])[..., 0] + F[..., :3, 3]
+        return R, t
 
-    def _run(self, poses, n: int, pairs: np.ndarray, filtered: bool) -> CollisionResult:
-        """Evaluate ``pairs`` for n nodes in chunks; ``poses(slice)`` gives the chunk's (M, S, 4, 4)."""
-        collides = np.zeros(n, dtype=bool)
+    def _run(self, poses, n: int, groups: set[int], filtered: bool) -> CollisionResult:
+        """Evaluate the pairs of ``groups`` for n nodes in chunks; ``poses(slice)`` gives a chunk's
+        (R, t) as from ``_poses``."""
+        pairs = np.flatnonzero(np.isin(self._group, sorted(groups)))
         pair = np.full(n, -1, dtype=np.int16)
         tests = np.zeros(n, dtype=np.int32)
         for start in range(0, n, CHUNK):
             s = slice(start, min(start + CHUNK, n))
-            W = poses(s)
+            R, t = poses(s)
             if filtered:
-                nodes, items = self._filter(W, pairs)
+                nodes, items = self._filter(R, t, pairs)
             else:
-                nodes, items = np.repeat(np.arange(len(W)), len(pairs)), np.tile(pairs, len(W))
-            pair[s], tests[s] = self._exact(W, nodes, items)
-        collides[:] = pair >= 0
-        return CollisionResult(collides, pair, self._pair_names, tests)
+                nodes, items = np.repeat(np.arange(len(R)), len(pairs)), np.tile(pairs, len(R))
+            pair[s], tests[s] = self._exact(R, t, nodes, items)
+        return CollisionResult(pair >= 0, pair, self._pair_names, tests)
 
-    def _filter(self, W: np.ndarray, pairs: np.ndarray):
-        """(node, pair) items (sorted by node, then priority) that no filter could clear."""
-        a, b = self._pa[pairs], self._pb[pairs]
-        c = W[:, :, :3, 3]
-        d = c[:, a] - c[:, b]
+    def _filter(self, R: np.ndarray, t: np.ndarray, pairs: np.ndarray):
+        """(node, pair) items, sorted by node then priority, that no filter could clear."""
+        kind = self._kind[pairs]
+        fixed, at_part, moving = pairs[kind == _FIXED], pairs[kind == _AT_PART], pairs[kind == _MOVING]
+        n = len(R)
+        # pairs with a world-fixed body b: a's bounding sphere vs b's box (all boxes in one product)
+        a, col = self._pa[fixed], self._fixed_col[fixed]
+        local = (t.reshape(-1, 3) @ self._fixed_R).reshape(n, -1, len(self._fixed_t), 3)[:, a, col]
+        gap = np.maximum(np.abs(local - self._fixed_t[col]) - self._half[self._pb[fixed]], 0.0)
+        reach = self._radius[a] + EPS
+        n1, k1 = np.nonzero(np.einsum("npi,npi->np", gap, gap) <= reach * reach)
+        # pairs with the part: a's bounding sphere vs the surface distance bound
+        a = self._pa[at_part]
+        local = (t[:, a] - t[:, self._part, None]) @ R[:, self._part]
+        n2, k2 = np.nonzero(self._sdf.lower_bound(local) <= self._radius[a] + EPS)
+        # pairs of moving bodies: bounding spheres, then the smaller's sphere vs the larger's box
+        a, b = self._pa[moving], self._pb[moving]
+        d = t[:, a] - t[:, b]
         reach = self._radius[a] + self._radius[b] + EPS
-        nodes, k = np.nonzero(np.einsum("npi,npi->np", d, d) <= reach * reach)
-        items = pairs[k]
-
-        s, l = self._small[items], self._large[items]
-        keep = _sphere_box_maybe(W[nodes, s, :3, 3], self._radius[s], W[nodes, l], self._half[l])
-        nodes, items = nodes[keep], items[keep]
-
+        n3, k3 = np.nonzero(np.einsum("npi,npi->np", d, d) <= reach * reach)
+        s, l = self._small[moving[k3]], self._large[moving[k3]]
+        keep = _sphere_box_maybe(t[n3, s], self._radius[s], R[n3, l], t[n3, l], self._half[l])
+        # oriented boxes (the part by its bounding box)
+        nodes = np.concatenate([n1, n2, n3[keep]])
+        items = np.concatenate([fixed[k1], at_part[k2], moving[k3[keep]]])
         a, b = self._pa[items], self._pb[items]
-        keep = _boxes_maybe(W[nodes, a], self._half[a], W[nodes, b], self._half[b])
+        keep = _boxes_maybe(R[nodes, a], t[nodes, a], self._half[a], R[nodes, b], t[nodes, b], self._half[b])
         nodes, items = nodes[keep], items[keep]
-
-        at_part = np.flatnonzero(self._pb[items] == self._part)
-        if len(at_part):
-            n_, o = nodes[at_part], self._pa[items[at_part]]
-            T = se3.inv(W[n_, self._part]) @ W[n_, o]  # other body's box in the part's box frame
-            centres = np.einsum("mij,mkj->mki", T[:, :3, :3], self._cover_c[o]) + T[:, None, :3, 3]
-            clear = np.all(self._sdf.lower_bound(centres) > self._cover_r[o] + EPS, axis=1)
-            keep = np.ones(len(items), dtype=bool)
-            keep[at_part[clear]] = False
-            nodes, items = nodes[keep], items[keep]
+        # the part: covering spheres of the other body vs the surface distance bound
+        k = np.flatnonzero(self._kind[items] == _AT_PART)
+        m, o = nodes[k], self._pa[items[k]]
+        Rp, tp = R[m, self._part], t[m, self._part]
+        R_po = np.swapaxes(Rp, 1, 2) @ R[m, o]  # other body's box in the part's box frame
+        t_po = np.einsum("mji,mj->mi", Rp, t[m, o] - tp)
+        centres = (R_po[:, None] @ self._cover_c[o][..., None])[..., 0] + t_po[:, None]
+        clear = np.all(self._sdf.lower_bound(centres) > self._cover_r[o] + EPS, axis=1)
+        keep = np.ones(len(items), dtype=bool)
+        keep[k[clear]] = False
+        nodes, items = nodes[keep], items[keep]
         order = np.lexsort((items, nodes))
         return nodes[order], items[order]
 
-    def _exact(self, W: np.ndarray, nodes: np.ndarray, items: np.ndarray):
+    def _exact(self, R: np.ndarray, t: np.ndarray, nodes: np.ndarray, items: np.ndarray):
         """fcl on (node, pair) items sorted by node then priority, stopping at a node's first hit:
         first colliding pair (M,) int16 (-1 = none) and fcl tests (M,) per node."""
-        pair = np.full(len(W), -1, dtype=np.int16)
-        tests = np.zeros(len(W), dtype=np.int32)
-        pa, pb, objects, static = self._pa.tolist(), self._pb.tolist(), self._objects, self._static
+        pair = np.full(len(R), -1, dtype=np.int16)
+        tests = np.zeros(len(R), dtype=np.int32)
+        pa, pb, objects = self._pa.tolist(), self._pb.tolist(), self._objects
+        moving = (self._carrier > 0).tolist()
         posed = [-1] * len(objects)
         done = -1
         for n, p in zip(nodes.tolist(), items.tolist()):
@@ -366,8 +387,8 @@ class CollisionWorld:
                 continue
             a, b = pa[p], pb[p]
             for i in (a, b):
-                if not static[i] and posed[i] != n:
-                    _pose(objects[i], W[n, i])
+                if moving[i] and posed[i] != n:
+                    _pose(objects[i], R[n, i], t[n, i])
                     posed[i] = n
             tests[n] += 1
             if fcl.collide(objects[a], objects[b], self._request):
@@ -396,9 +417,9 @@ def _group(A: _Body, B: _Body) -> str | None:
     return "robot-environment" if B.role == "environment" else "robot-positioner"
 
 
-def _pose(obj, T: np.ndarray) -> None:
-    obj.setRotation(T[:3, :3])
-    obj.setTranslation(T[:3, 3])
+def _pose(obj, R: np.ndarray, t: np.ndarray) -> None:
+    obj.setRotation(R)
+    obj.setTranslation(t)
 
 
 def _translation(p) -> np.ndarray:
@@ -411,13 +432,12 @@ def _bounds(shape: Shape):
     """(T_shape_box, half (3,), radius, cover centres (K, 3), cover radii (K,), fcl geometry)."""
     if shape.kind == "box":
         half = np.asarray(shape.size, dtype=float) / 2
-        c, r = _cover(half)
+        c, r, _ = _cover(half)
         return np.eye(4), half, float(np.linalg.norm(half)), c, r, fcl.Box(*shape.size)
     if shape.kind == "cylinder":
         radius, length = shape.size
         half = np.array([radius, radius, length / 2])
-        c, r = _cover(half)
-        cell = half / np.ceil(2 * half / _cover_edge(half) - 1e-9)
+        c, r, cell = _cover(half)
         gap = np.maximum(np.abs(c[:, :2]) - cell[:2], 0.0)
         keep = np.einsum("ki,ki->k", gap, gap) < radius * radius  # cells that meet the cylinder
         return np.eye(4), half, float(np.hypot(radius, length / 2)), c[keep], r[keep], fcl.Cylinder(radius, length)
@@ -441,28 +461,26 @@ def _mesh_bounds(vertices: np.ndarray, faces: np.ndarray):
     bvh.beginModel(len(local), len(faces))
     bvh.addSubModel(local, faces)
     bvh.endModel()
-    c, r = _cover(half)
+    c, r, _ = _cover(half)
     return _translation(centre), half, float(np.linalg.norm(local, axis=1).max()), c, r, bvh
 
 
-def _cover_edge(half: np.ndarray) -> float:
-    return max(2 * half.min(), 2 * half.max() / MAX_SPLIT)
-
-
 def _cover(half: np.ndarray):
-    """Spheres (centres (K, 3), radii (K,)) covering the box of half extents ``half``: the
-    circumspheres of a grid of near-cubic cells."""
-    n = np.ceil(2 * half / _cover_edge(half) - 1e-9).astype(int)
+    """Spheres covering the box of half extents ``half`` (3,): the circumspheres of a grid of
+    near-cubic cells (at most MAX_SPLIT along an edge); centres (K, 3), radii (K,) and the
+    cells' half extents (3,)."""
+    edge = max(2 * half.min(), 2 * half.max() / MAX_SPLIT)
+    n = np.ceil(2 * half / edge - 1e-9).astype(int)
     cell = half / n
     axes = [-half[i] + cell[i] * (2 * np.arange(n[i]) + 1) for i in range(3)]
     centres = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    return centres, np.full(len(centres), np.linalg.norm(cell))
+    return centres, np.full(len(centres), np.linalg.norm(cell)), cell
 
 
-def _sphere_box_maybe(c: np.ndarray, r: np.ndarray, T_box: np.ndarray, half: np.ndarray) -> np.ndarray:
-    """(M,) False where spheres (centres (M, 3), radii (M,)) clear boxes (poses (M, 4, 4), half
-    extents (M, 3)) by more than EPS."""
-    local = np.einsum("mji,mj->mi", T_box[:, :3, :3], c - T_box[:, :3, 3])
+def _sphere_box_maybe(c, r, R_box, t_box, half) -> np.ndarray:
+    """(M,) False where spheres (centres (M, 3), radii (M,)) clear boxes (rotations (M, 3, 3),
+    centres (M, 3), half extents (M, 3)) by more than EPS."""
+    local = np.einsum("mji,mj->mi", R_box, c - t_box)
     gap = np.maximum(np.abs(local) - half, 0.0)
     reach = r + EPS
     return np.einsum("mi,mi->m", gap, gap) <= reach * reach
@@ -471,20 +489,21 @@ def _sphere_box_maybe(c: np.ndarray, r: np.ndarray, T_box: np.ndarray, half: np.
 _NEXT, _PREV = np.array([1, 2, 0]), np.array([2, 0, 1])
 
 
-def _boxes_maybe(TA: np.ndarray, a: np.ndarray, TB: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(M,) False where oriented boxes (poses (M, 4, 4), half extents (M, 3)) are separated by
-    more than EPS along one of the 15 separating axes (face normals and edge cross products)."""
-    R = np.einsum("mji,mjk->mik", TA[:, :3, :3], TB[:, :3, :3])  # B's axes in A's frame
-    t = np.einsum("mji,mj->mi", TA[:, :3, :3], TB[:, :3, 3] - TA[:, :3, 3])
+def _boxes_maybe(RA, tA, a, RB, tB, b) -> np.ndarray:
+    """(M,) False where oriented boxes (rotations (M, 3, 3), centres (M, 3), half extents (M, 3))
+    are separated by more than EPS along one of the 15 separating axes (face normals and edge
+    cross products)."""
+    R = np.einsum("mji,mjk->mik", RA, RB)  # B's axes in A's frame
+    t = np.einsum("mji,mj->mi", RA, tB - tA)
     absR = np.abs(R) + 1e-9  # keeps nearly parallel edge pairs from giving a false separation
-    sep = np.abs(t) > a + np.einsum("mij,mj->mi", absR, b) + EPS
-    sep |= np.abs(np.einsum("mi,mij->mj", t, R)) > np.einsum("mi,mij->mj", a, absR) + b + EPS
-    i1, i2 = _NEXT, _PREV
+    faces_a = np.abs(t) > a + np.einsum("mij,mj->mi", absR, b) + EPS
+    faces_b = np.abs(np.einsum("mi,mij->mj", t, R)) > np.einsum("mi,mij->mj", a, absR) + b + EPS
+    i1, i2 = _NEXT, _PREV  # axis A_i × B_j, entries [m, i, j]
     ra = a[:, i1, None] * absR[:, i2, :] + a[:, i2, None] * absR[:, i1, :]
     rb = b[:, None, i1] * absR[:, :, i2] + b[:, None, i2] * absR[:, :, i1]
     d = np.abs(t[:, i2, None] * R[:, i1, :] - t[:, i1, None] * R[:, i2, :])
-    sep |= (d > ra + rb + EPS).reshape(-1, 9).any(axis=1)[:, None]
-    return ~sep.any(axis=1)
+    edges = (d > ra + rb + EPS).reshape(-1, 9)
+    return ~(faces_a.any(axis=1) | faces_b.any(axis=1) | edges.any(axis=1))
 
 
 class _SurfaceDistance:

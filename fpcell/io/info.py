@@ -66,7 +66,10 @@ def format_artefact_info(info: dict) -> str:
     if info["config_sections"]:
         lines.append(f"  config  sections {', '.join(info['config_sections'])}")
     for key, value in sorted(info["summary"].items()):
-        lines.append(f"  summary {key}: {json.dumps(value, sort_keys=True)}")
+        if isinstance(value, list) and len(value) > 3:  # long per-course lists: count and first entry
+            lines.append(f"  summary {key}: {len(value)} entries, first {json.dumps(value[0], sort_keys=True)}")
+        else:
+            lines.append(f"  summary {key}: {json.dumps(value, sort_keys=True)}")
     for key, a in info.get("arrays", {}).items():
         lines.append(f"  array   {key:<28} {a['dtype']:<8} {tuple(a['shape'])}")
     if "trajectory" in info:
