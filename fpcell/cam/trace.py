@@ -1,16 +1,24 @@
 """Geodesic tracing across triangles: go straight on the surface from a point and a direction.
 
-Inside a triangle the path is a straight segment; at an edge the neighbour triangle is unfolded
-into the plane of the current one, so the path keeps its angle to the crossed edge. A path that
-meets a vertex (within 1e-5 of an edge length) goes through it and leaves it with equal angles
-on both sides (half the vertex's total angle each side: the "straightest" continuation, which
-keeps paths along vertex lines of structured meshes on those lines). The trace ends at a mesh
-boundary (edge or vertex), at a length limit (always given: a closed mesh has no end) or when a
-stop predicate says so. Metres, radians, part frame.
+Inside a triangle the path is a straight segment. Its direction is carried along the path by
+the surface's smooth normals (``Surface.vertex_normals``, interpolated along each edge): from one
+edge crossing to the next it turns only with the normal (the smallest rotation taking one
+normal to the next, i.e. parallel transport: no turning within the tangent plane), and in each
+triangle it is that direction turned into the triangle's plane. Where the smooth normal is the
+face normal (flat or truly faceted parts) this is exactly unfolding the next triangle across
+the edge (the path keeps its angle to the crossed edge); on the mesh of a smooth part it
+follows the smooth surface's geodesic far more closely than unfolding alone, whose curvature
+sits in the vertices and bends paths passing near them. Should the turned direction point back
+over the edge just crossed (a very coarse mesh), that step unfolds instead.
+
+A path that meets a vertex (within 1e-5 of an edge length) goes through it, into the triangle
+around it that its direction points into. The trace ends at a mesh boundary (edge or vertex),
+at a length limit (always given: a closed mesh has no end) or when a stop predicate says so.
+Metres, radians, part frame.
 
 Each triangle gets a 2-D frame (origin at its first corner, x along its first edge); the walk
-runs on those 2-D coordinates with plain Python floats, which for three edges per step is much
-faster than small numpy arrays. Crossing points are turned into 3-D in bulk.
+runs on plain Python floats, which for three edges per step is much faster than small numpy
+arrays. Crossing points are turned into 3-D in bulk.
 """
 
 import math
@@ -27,6 +35,8 @@ CHUNK = 256           # crossings traced between two calls of the stop predicate
 _OTHER = ((1, 2), (0, 2), (0, 1))   # edges to leave by after entering through edge k
 _OPPOSITE = ((1,), (2,), (0,))      # the edge to leave by from corner k
 
+Vec = tuple[float, float, float]
+
 _tracers: "weakref.WeakKeyDictionary[Surface, Tracer]" = weakref.WeakKeyDictionary()
 
 
@@ -39,7 +49,8 @@ def tracer(surface: Surface) -> "Tracer":
 
 
 class Tracer:
-    """Geodesic tracer of one surface: per-triangle 2-D frames and the triangle across each edge.
+    """Geodesic tracer of one surface: per-triangle 2-D frames, the triangle across each edge and
+    the triangles around each vertex.
 
     Half-edge ``h = 3·face + k`` is the face's edge from corner k to corner k+1 (mod 3); corners
     run counter-clockwise seen from outside (along the face normal).
@@ -58,50 +69,60 @@ class Tracer:
         length = np.linalg.norm(edge, axis=2)
         unit = edge / length[..., None]
         twin = _twins(faces)
-        angles = mesh.face_angles                                      # (F, 3) rad at each corner
+        v0 = faces.ravel()                                             # (3F,) vertex at corner k
+        by_vertex = np.argsort(v0, kind="stable")                      # half-edges grouped by vertex
         self.surface = surface
-        self._faces, self._origin, self._x, self._y, self._corners = faces, tri[:, 0], x, y, corners
-        self._v0 = faces.ravel()                                       # (3F,) corner k of each half-edge
-        self._v1 = np.roll(faces, -1, axis=1).ravel()
-        total = np.bincount(faces.ravel(), angles.ravel(), len(mesh.vertices))
-        total[self._v0[twin < 0]] = np.nan                             # boundary vertex: open fan
+        self._origin, self._corners = tri[:, 0], corners
+        self._v0, self._v1 = v0, np.roll(faces, -1, axis=1).ravel()
         # plain-Python tables for the walk
         self._px, self._py = corners[..., 0].ravel().tolist(), corners[..., 1].ravel().tolist()
         self._ux, self._uy = unit[..., 0].ravel().tolist(), unit[..., 1].ravel().tolist()
         self._len = length.ravel().tolist()
         self._twin = twin.tolist()
-        self._angle = angles.ravel().tolist()
-        self._vertex = self._v0.tolist()
-        self._total = total.tolist()                                   # (V,) angle around each vertex
+        self._angle = mesh.face_angles.ravel().tolist()               # rad at corner k
+        self._ex, self._ey = [tuple(r) for r in x.tolist()], [tuple(r) for r in y.tolist()]
+        self._normal = [tuple(r) for r in mesh.face_normals.tolist()]
+        self._vnormal = [tuple(r) for r in surface.vertex_normals.tolist()]
+        self._corner_of = v0.tolist()
+        self._ends = self._v1.tolist()
+        self._fan = by_vertex.tolist()
+        self._fan_start = np.concatenate([[0], np.cumsum(np.bincount(v0, minlength=len(mesh.vertices)))]).tolist()
+        self._boundary = np.isin(np.arange(len(mesh.vertices)), v0[twin < 0]).tolist()
 
     def trace(self, face: int, point: np.ndarray, direction: np.ndarray, max_length: float,
               stop: Callable[[np.ndarray], np.ndarray] | None = None) -> SurfaceCurve:
         """Trace from ``point`` (3,) m on triangle ``face`` along ``direction`` (3,) (projected into
-        the triangle's plane) for at most ``max_length`` m.
+        the tangent plane) for at most ``max_length`` m.
 
         ``stop`` (optional) is called every few hundred crossings with the points traced so far
         (n, 3) and returns a bool mask (n,): the trace ends at the first True point. Returns the
         polyline with one point per edge crossing plus start and end; ``faces[i]`` is the triangle
         holding the segment from point i to i+1 (the last point's own triangle for the last).
-        Raises ValueError for a direction (nearly) normal to the triangle.
+        Raises ValueError for a direction (nearly) normal to the surface.
         """
-        d = np.asarray(direction, float)
-        dx, dy = float(d @ self._x[face]), float(d @ self._y[face])
-        norm = math.hypot(dx, dy)
-        if not norm > 1e-9 * np.linalg.norm(d):
-            raise ValueError("the trace direction is normal to the surface (or zero)")
-        dx, dy = dx / norm, dy / norm
-        qx, qy = self._inside(face, np.asarray(point, float))
-        start = self._origin[face] + qx * self._x[face] + qy * self._y[face]
-        f, cands = face, (0, 1, 2)
+        point = np.asarray(point, float)
+        qx, qy = self._inside(face, point)
         corner = self._corner_at(face, qx, qy)
-        if corner >= 0:                                # start on a vertex: pick the triangle ahead
-            start = self.surface.mesh.vertices[self._vertex[3 * face + corner]]
-            left = self._from_vertex(face, corner, d)
+        if corner >= 0:
+            v = self._corner_of[3 * face + corner]
+            start, normal = self.surface.mesh.vertices[v], np.asarray(self._vnormal[v])
+        else:
+            start = self._origin[face] + qx * np.asarray(self._ex[face]) + qy * np.asarray(self._ey[face])
+            normal = self.surface.normals_at(np.array([face]), start[None])[0]
+        d = np.asarray(direction, float)
+        d_s = d - (d @ normal) * normal                                # along the surface
+        if not np.linalg.norm(d_s) > 1e-9 * np.linalg.norm(d):
+            raise ValueError("the trace direction is normal to the surface (or zero)")
+        d_s, n_p = tuple((d_s / np.linalg.norm(d_s)).tolist()), tuple(normal.tolist())
+        if corner >= 0:                                # on a vertex: into the triangle ahead
+            left = self._from_vertex(v, d_s, n_p)
             if left is None:                           # a boundary vertex, heading off the surface
                 return SurfaceCurve(start[None], np.array([face]))
             f, corner, dx, dy = left
             qx, qy, cands = self._px[3 * f + corner], self._py[3 * f + corner], _OPPOSITE[corner]
+        else:
+            f, cands = face, (0, 1, 2)
+            dx, dy = self._in_plane(f, d_s, n_p)
 
         px, py, ux, uy, ln, twin = self._px, self._py, self._ux, self._uy, self._len, self._twin
         crossed, params, faces = [], [], [f]           # half-edge and parameter per crossing
@@ -125,20 +146,22 @@ class Tracer:
                 break
             s = ((qx + t * dx - px[h]) * ux[h] + (qy + t * dy - py[h]) * uy[h]) / ln[h]
             through = s <= SNAP or s >= 1.0 - SNAP
-            if through:                                # through the vertex, equal angles each side
+            if through:                                # through the vertex
                 corner = h - base if s <= SNAP else (h - base + 1) % 3
-                e = base + corner
-                t = math.hypot(px[e] - qx, py[e] - qy)
-                total = self._total[self._vertex[e]]
-                left = None
-                if not math.isnan(total):              # the way back, as an angle around the vertex
-                    back = math.atan2(uy[e] * dx - ux[e] * dy, -ux[e] * dx - uy[e] * dy)
-                    left = self._leave(f, corner, back + 0.5 * total)
+                t = math.hypot(px[base + corner] - qx, py[base + corner] - qy)
                 s = 0.0 if s <= SNAP else 1.0
+                v = self._corner_of[base + corner]
+                n_q = self._vnormal[v]
+                d_s = _turn(d_s, n_p, n_q)
+                left = self._from_vertex(v, d_s, n_q)
                 ahead = -1 if left is None else left[0]
             else:
+                a, b = self._vnormal[self._corner_of[h]], self._vnormal[self._ends[h]]
+                n_q = _unit(((1.0 - s) * a[0] + s * b[0], (1.0 - s) * a[1] + s * b[1], (1.0 - s) * a[2] + s * b[2]))
+                d_s = _turn(d_s, n_p, n_q)
                 g = twin[h]
                 ahead = -1 if g < 0 else g // 3
+            n_p = n_q
             remaining = max(remaining - t, 0.0)
             if ahead < 0 or t > SNAP * ln[h]:
                 crossed.append(h)
@@ -154,9 +177,11 @@ class Tracer:
                 f, corner, dx, dy = left
                 qx, qy, cands = px[3 * f + corner], py[3 * f + corner], _OPPOSITE[corner]
             else:
-                along = dx * ux[h] + dy * uy[h]        # unfold: keep the angle to the crossed edge
+                along = dx * ux[h] + dy * uy[h]        # the unfolded direction, for the fallback
                 across = dx * uy[h] - dy * ux[h]
-                dx, dy = -(along * ux[g] + across * uy[g]), -(along * uy[g] - across * ux[g])
+                dx, dy = self._in_plane(ahead, d_s, n_p)
+                if dx * uy[g] - dy * ux[g] >= 0.0:     # would go back over the edge: unfold
+                    dx, dy = -(along * ux[g] + across * uy[g]), -(along * uy[g] - across * ux[g])
                 back = (1.0 - s) * ln[g]
                 qx, qy = px[g] + back * ux[g], py[g] + back * uy[g]
                 f = ahead
@@ -170,7 +195,7 @@ class Tracer:
         done = (len(points) - 1) * CHUNK
         points.append(self._crossings(crossed[done:], params[done:]))
         if end is not None:
-            points.append((self._origin[f] + end[0] * self._x[f] + end[1] * self._y[f])[None])
+            points.append((self._origin[f] + end[0] * np.asarray(self._ex[f]) + end[1] * np.asarray(self._ey[f]))[None])
             faces.append(f)
         pts = np.concatenate(points)
         if stop is not None:
@@ -179,49 +204,36 @@ class Tracer:
                 return _curve(pts[:hit[0] + 1], faces)
         return _curve(pts, faces)
 
-    def _from_vertex(self, face: int, corner: int, d: np.ndarray) -> tuple[int, int, float, float] | None:
-        """Leave the vertex at ``corner`` of ``face`` into the triangle around it that ``d`` (3,),
-        projected into each triangle's plane, points into (or misses least): as `_leave`."""
-        v = self._vertex[3 * face + corner]
-        best = (math.inf, face, corner, 0.0)
-        for g in np.flatnonzero((self._faces == v).any(axis=1)).tolist():
-            k = int(np.flatnonzero(self._faces[g] == v)[0])
-            e = 3 * g + k
-            dx, dy = float(d @ self._x[g]), float(d @ self._y[g])
+    def _in_plane(self, face: int, d_s: Vec, n: Vec) -> tuple[float, float]:
+        """Unit 2-D direction in the triangle's frame of the surface direction ``d_s`` at normal ``n``."""
+        d = _turn(d_s, n, self._normal[face])
+        ex, ey = self._ex[face], self._ey[face]
+        dx, dy = d[0] * ex[0] + d[1] * ex[1] + d[2] * ex[2], d[0] * ey[0] + d[1] * ey[1] + d[2] * ey[2]
+        norm = math.hypot(dx, dy)
+        return dx / norm, dy / norm
+
+    def _from_vertex(self, v: int, d_s: Vec, n: Vec) -> tuple[int, int, float, float] | None:
+        """Leave vertex ``v`` along the surface direction ``d_s`` at normal ``n``: into the triangle
+        around it whose corner the direction, turned into its plane, points into (or misses
+        least): (face, its corner at v, unit 2-D direction there); None where the direction heads
+        off the surface from a boundary vertex."""
+        best = (math.inf, -1, 0.0)
+        for e in self._fan[self._fan_start[v]:self._fan_start[v + 1]]:
+            dx, dy = self._in_plane(e // 3, d_s, n)
             turn = math.atan2(self._ux[e] * dy - self._uy[e] * dx, self._ux[e] * dx + self._uy[e] * dy)
             miss = max(-turn, turn - self._angle[e], 0.0)
             if miss < best[0]:
-                best = (miss, g, k, min(max(turn, 0.0), self._angle[e]))
-        miss, g, k, turn = best
-        if miss > 1e-9 and math.isnan(self._total[v]):
+                best = (miss, e, min(max(turn, 0.0), self._angle[e]))
+        miss, e, turn = best
+        if miss > 1e-9 and self._boundary[v]:
             return None
-        return self._leave(g, k, turn)
-
-    def _leave(self, face: int, corner: int, turn: float) -> tuple[int, int, float, float] | None:
-        """Leave the vertex at ``corner`` of ``face`` at angle ``turn`` rad from the face's edge
-        ``corner`` (counter-clockwise positive), going around the vertex through as many triangles
-        as that takes: (face, its corner at the vertex, 2-D direction there), or None where the
-        turn runs off the surface (a boundary vertex)."""
-        while turn > self._angle[3 * face + corner]:                  # counter-clockwise
-            turn -= self._angle[3 * face + corner]
-            h = self._twin[3 * face + (corner + 2) % 3]
-            if h < 0:
-                return None
-            face, corner = h // 3, h % 3
-        while turn < 0.0:                                             # clockwise
-            h = self._twin[3 * face + corner]
-            if h < 0:
-                return None
-            face, corner = h // 3, (h % 3 + 1) % 3
-            turn += self._angle[3 * face + corner]
-        e = 3 * face + corner
         c, s = math.cos(turn), math.sin(turn)
-        return face, corner, c * self._ux[e] - s * self._uy[e], s * self._ux[e] + c * self._uy[e]
+        return e // 3, e % 3, c * self._ux[e] - s * self._uy[e], s * self._ux[e] + c * self._uy[e]
 
     def _inside(self, face: int, point: np.ndarray) -> tuple[float, float]:
         """2-D coordinates of ``point`` in the triangle's frame, moved onto the triangle if outside."""
         rel = point - self._origin[face]
-        q = np.array([rel @ self._x[face], rel @ self._y[face]])
+        q = np.array([rel @ self._ex[face], rel @ self._ey[face]])
         c = self._corners[face]
         b = np.linalg.solve(np.column_stack([c[1] - c[0], c[2] - c[0]]), q - c[0])
         bary = np.clip([1.0 - b.sum(), b[0], b[1]], 0.0, None)
@@ -242,6 +254,22 @@ class Tracer:
         h = np.asarray(half_edges, int)
         s = np.asarray(params, float)[:, None]
         return v[self._v0[h]] * (1.0 - s) + v[self._v1[h]] * s
+
+
+def _turn(v: Vec, a: Vec, b: Vec) -> Vec:
+    """``v`` turned by the smallest rotation taking unit ``a`` to unit ``b`` (identity if opposite)."""
+    c = 1.0 + a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    if c < 1e-12:
+        return v
+    w = (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+    k = (w[0] * v[0] + w[1] * v[1] + w[2] * v[2]) / c
+    m = 2.0 * (a[0] * v[0] + a[1] * v[1] + a[2] * v[2])
+    return (v[0] - k * w[0] + m * b[0], v[1] - k * w[1] + m * b[1], v[2] - k * w[2] + m * b[2])
+
+
+def _unit(v: Vec) -> Vec:
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / n, v[1] / n, v[2] / n)
 
 
 def _twins(faces: np.ndarray) -> np.ndarray:

@@ -136,6 +136,13 @@ class Cell:
     assumptions: tuple[str, ...] = field(default_factory=tuple)
 
     @property
+    def reference(self) -> str:
+        """How artefacts name this cell: a reference cell's name, else its directory path."""
+        if self.directory.resolve().parent == CELLS_DIR:
+            return self.directory.name
+        return str(self.directory)
+
+    @property
     def joint_names(self) -> tuple[str, ...]:
         """Robot joints then positioner axes, as used in trajectories."""
         return self.robot.limits.names + self.positioner.limits.names

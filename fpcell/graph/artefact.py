@@ -3,7 +3,8 @@ and colliding pair, plus the positioner grid and the per-point build report, as 
 
 Arrays: ``grid`` (m, nP) rad (the last axis fastest; ``grid_shape`` (nP,)), ``status_names``,
 ``pair_names``, ``course_id`` (C,) str, and per course c (prefix ``c{c:03d}.``): ``path_index``
-(n,) row of each task point in the path artefact, ``q_R`` (n, m, B, J) float32 rad (NaN where
+(n,) row of each task point in the path artefact, ``frames`` (n, 4, 4) its task frames
+T_part_task (what fp-plan's stage II regenerates nodes from), ``q_R`` (n, m, B, J) float32 rad (NaN where
 there is no IK solution), ``status`` (n, m, B) uint8, ``turns`` (n, m, B) uint32, ``pair``
 (n, m, B) int16, ``counts`` (n, S) int32 nodes per status.
 """
@@ -17,7 +18,7 @@ from fpcell.io import Envelope, read_npz, write_npz
 
 KIND = "graph"
 SCHEMA = (1, 0)
-COURSE_FIELDS = ("path_index", "q_R", "status", "turns", "pair", "counts")
+COURSE_FIELDS = ("path_index", "frames", "q_R", "status", "turns", "pair", "counts")
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,7 @@ class CourseGraph:
 
     course_id: str
     path_index: np.ndarray
+    frames: np.ndarray
     q_R: np.ndarray
     status: np.ndarray
     turns: np.ndarray
@@ -69,7 +71,7 @@ def read_graph(path) -> GraphArtefact:
     m = len(art.grid)
     for c in art.courses:
         n = len(c.path_index)
-        if c.q_R.shape[:2] != (n, m) or c.status.shape != c.q_R.shape[:3] or c.turns.shape != c.status.shape \
+        if c.frames.shape != (n, 4, 4) or c.q_R.shape[:2] != (n, m) or c.status.shape != c.q_R.shape[:3] or c.turns.shape != c.status.shape \
                 or c.pair.shape != c.status.shape or c.counts.shape != (n, len(art.status_names)):
             raise ArtefactError(f"{path}: graph arrays of course {c.course_id} are inconsistent (corrupt); "
                                 "re-run fp-graph")

@@ -49,18 +49,28 @@ def part_flange_poses(cell: Cell, frames: np.ndarray) -> np.ndarray:
     return frames @ T_TASK_TCP @ se3.inv(cell.tool.T_flange_tcp)
 
 
+def per_point_grid(grid: np.ndarray, n: int) -> np.ndarray:
+    """Positioner samples (n, m, nP) from a shared grid (m, nP) or a per-point one (n, m, nP)."""
+    return np.broadcast_to(grid, (n,) + grid.shape) if grid.ndim == 2 else grid
+
+
 def flange_targets(cell: Cell, frames: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """T_rbase_flange (n, m, 4, 4) from task frames (n, 4, 4) and positioner samples (m, nP)."""
-    return np.einsum("kab,ibc->ikac", part_poses(cell, grid), part_flange_poses(cell, frames))
+    """T_rbase_flange (n, m, 4, 4) from task frames (n, 4, 4) and positioner samples, shared
+    (m, nP) or per task point (n, m, nP)."""
+    g = per_point_grid(grid, len(frames))
+    T_part = part_poses(cell, g.reshape(-1, g.shape[2])).reshape(g.shape[:2] + (4, 4))
+    return np.einsum("ikab,ibc->ikac", T_part, part_flange_poses(cell, frames))
 
 
 def evaluate(cell: Cell, cfg: GraphConfig, frames: np.ndarray, grid: np.ndarray, world=None) -> Nodes:
-    """Evaluate every node of the task points ``frames`` (n, 4, 4) over ``grid`` (m, nP).
+    """Evaluate every node of the task points ``frames`` (n, 4, 4) over the positioner samples
+    ``grid``, shared (m, nP) or per task point (n, m, nP) — fp-plan's stage II uses a band
+    around its stage-I solution.
 
     ``world`` is the cell's CollisionWorld (built by the caller once); None with
     ``cfg.collision == "lazy"`` leaves admissible nodes UNCHECKED.
     """
-    n, m = len(frames), len(grid)
+    n, m = len(frames), grid.shape[-2]
     robot = cell.robot
     T = flange_targets(cell, frames, grid).reshape(n * m, 4, 4)
     q = robot.ik(T)  # (n·m, B, J)
@@ -92,16 +102,16 @@ def _collisions(world, cell: Cell, frames, grid, q, status, pair) -> None:
     """Mark COLLISION (with the pair) in ``status``/``pair`` (n·m, B) for the OK nodes."""
     n, m = len(frames), len(grid)
     B = q.shape[1]
+    q_P = per_point_grid(grid, n).reshape(n * m, -1)  # positioner values of every (i, k) row
     head = world.check_head_vs_part(part_flange_poses(cell, frames))  # (n,) by task point only
-    pos = world.check_positioner(grid)                                 # (m,) by positioner sample only
-    point_of, sample_of = np.divmod(np.arange(n * m), m)
-    for verdict, index, where in ((head, point_of, "head"), (pos, sample_of, "positioner")):
+    pos = world.check_positioner(q_P)                                  # (n·m,) by positioner value only
+    point_of = np.arange(n * m) // m
+    for verdict, index in ((head, point_of), (pos, np.arange(n * m))):
         hit = verdict.collides[index][:, None] & (status == Status.OK)
         pair[hit] = np.broadcast_to(verdict.pair[index][:, None], hit.shape)[hit]
         status[hit] = Status.COLLISION
     rows, branches = np.nonzero(status == Status.OK)
     if rows.size:
-        res = world.check(q[rows, branches], grid[sample_of[rows]], include_head_part=False,
-                          include_positioner=False)
+        res = world.check(q[rows, branches], q_P[rows], include_head_part=False, include_positioner=False)
         status[rows[res.collides], branches[res.collides]] = Status.COLLISION
         pair[rows, branches] = np.where(res.collides, res.pair, pair[rows, branches])

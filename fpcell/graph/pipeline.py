@@ -66,7 +66,7 @@ def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict,
         status = np.concatenate([p.status for p in parts])
         counts = np.stack([(status == s).sum(axis=(1, 2)) for s in Status], axis=1).astype(np.int32)
         cid = str(path.course_id[c])
-        courses.append(CourseGraph(cid, rows - rows[0], q_R, status, np.concatenate([p.turns for p in parts]),
+        courses.append(CourseGraph(cid, rows - rows[0], path.frames[rows], q_R, status, np.concatenate([p.turns for p in parts]),
                                    np.concatenate([p.pair for p in parts]), counts))
         admissible = counts[:, list(ADMISSIBLE)].sum(axis=1)
         for i in np.flatnonzero(admissible == 0):
@@ -74,14 +74,15 @@ def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict,
             infeasible.append(Infeasible(cid, int(i), reason))
     elapsed = time.perf_counter() - t0
     pair_names = tuple(world.pair_names) if world is not None else ()
-    summary = _summary(courses, infeasible, cfg, grid)
+    summary = _summary(courses, infeasible, cfg, grid, cell.reference)
     inputs = {"path": path_digest, "cell": cell.digest, "config": digest_json({"graph": section})}
     env = Envelope.new(KIND, SCHEMA, inputs, {"graph": section}, summary)
     art = GraphArtefact(env, grid, np.array(cfg.grid_shape), STATUS_NAMES, pair_names, tuple(courses))
     return art, infeasible, {"total_s": elapsed}
 
 
-def _summary(courses: list[CourseGraph], infeasible: list[Infeasible], cfg: GraphConfig, grid) -> dict:
+def _summary(courses: list[CourseGraph], infeasible: list[Infeasible], cfg: GraphConfig, grid,
+             cell_dir: str) -> dict:
     per_course = []
     for c in courses:
         totals = c.counts.sum(axis=0)
@@ -91,6 +92,6 @@ def _summary(courses: list[CourseGraph], infeasible: list[Infeasible], cfg: Grap
             "by_status": {name: int(v) for name, v in zip(STATUS_NAMES, totals)},
             "min_admissible_per_point": int(c.counts[:, list(ADMISSIBLE)].sum(axis=1).min()),
         })
-    return {"courses": per_course, "positioner_samples": int(len(grid)), "grid_shape": list(cfg.grid_shape),
+    return {"courses": per_course, "positioner_samples": int(len(grid)), "cell": cell_dir, "grid_shape": list(cfg.grid_shape),
             "branches": int(courses[0].status.shape[2]) if courses else 0, "collision": cfg.collision,
             "infeasible_points": len(infeasible)}
