@@ -20,9 +20,14 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test,plot]'
 	touch $@
 
-demo: $(STAMP) $(BUILD)/$(DEMO_CELL)/cell.txt $(BUILD)/$(DEMO_CELL)/path.npz
+# the course(s) each reference cell plans in `make demo` / `make cells` (a whole ply comes with transits)
+COURSES_kr210-liner  := [helix+45/000]
+COURSES_irb6700-mold := [ply_0/007]
+COURSES_planar-2r    := []
+
+demo: $(STAMP) $(BUILD)/$(DEMO_CELL)/plan.mcap
 	@cat $(BUILD)/$(DEMO_CELL)/cell.txt
-	@$(BIN)/fp-info $(BUILD)/$(DEMO_CELL)/path.npz | head -n 8
+	@for f in path.npz graph.npz plan.mcap; do $(BIN)/fp-info $(BUILD)/$(DEMO_CELL)/$$f | head -n 12; done
 
 test: $(STAMP)
 	$(PY) -m pytest
@@ -30,7 +35,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	@for s in scripts/bench_*.py; do echo "== $$s"; $(PY) $$s || exit 1; done
 
-cells: $(foreach c,$(CELLS),$(BUILD)/$(c)/cell.txt $(BUILD)/$(c)/path.npz)
+cells: $(foreach c,$(CELLS),$(BUILD)/$(c)/plan.mcap)
 
 # Per-cell pipeline, as far as the stages exist: load, check and summarise the cell.
 .SECONDEXPANSION:
@@ -40,6 +45,12 @@ $(BUILD)/%/cell.txt: $(STAMP) $$(wildcard cells/$$*/*)
 
 $(BUILD)/%/path.npz: $(STAMP) $(BUILD)/%/cell.txt configs/default.yaml
 	$(BIN)/fp-path --cell cells/$* -o $@ --plot $(@D)/path.png
+
+$(BUILD)/%/graph.npz: $(BUILD)/%/path.npz
+	$(BIN)/fp-graph $< --cell cells/$* -o $@ --set 'graph.courses=$(COURSES_$*)' --plot $(@D)/graph.png
+
+$(BUILD)/%/plan.mcap: $(BUILD)/%/graph.npz
+	$(BIN)/fp-plan $< -o $@ --plot $(@D)/plan.png
 
 clean:
 	rm -rf $(BUILD)

@@ -27,3 +27,16 @@ graph:                          # fp-graph: every robot + positioner state for e
     planar_min: 0.05            # planar 2R: |sin q2|
   collision: exact              # exact | lazy (UNCHECKED nodes, checked by fp-plan along its path)
   courses: []                   # course ids (or shell patterns like 'helix+45/*') to build; [] = all
+
+plan:                           # fp-plan: time-optimal motion by dynamic programming
+  algorithm: paper              # paper (seed Algorithm 2, greedy acceleration test) | exact | velocity
+  max_step_deg:                 # largest joint step between two task points (else no edge)
+    robot: 10.0
+    positioner: 10.0
+  lay_down_speed_mm_s:          # TCP speed relative to the part
+    max: 500.0
+    min: 0.0                    # 0 = no minimum
+  refine:                       # stage II passes: a band around the previous solution, finer step
+    - {step_deg: 0.5, band_deg: 5.0}
+  lazy_max_rounds: 20           # lazy collision: check the path, mark, re-plan, at most this often
+  course_gap_s: 1.0             # time between courses until transits are planned

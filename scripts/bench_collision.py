@@ -1,15 +1,17 @@
-"""Benchmark of the collision checker on task-like nodes of a reference cell, one core.
+"""Benchmark of the collision checker on task-like nodes of a reference cell.
 
 Task points are random points on the part mesh with the TCP on the surface, Z into the part and
 X at a random angle in the tangent plane (roller touching); every point is combined with evenly
 spaced positioner samples and all IK branches, and the in-limit solutions are the nodes. Prints
-nodes/s of ``check`` (filters + fcl) and ``check_exact`` (fcl on every pair), the share of nodes
-the filters decide without fcl, and the verdicts of both (which must agree).
+nodes/s of ``check`` (filters + fcl; on one core, and with ``--jobs`` forked worker processes
+over chunks) and of ``check_exact`` (fcl on every pair), the share of nodes the filters decide
+without fcl, and whether the filtered verdicts equal the exact ones.
 
-    .venv/bin/python scripts/bench_collision.py [--cell kr210-liner] [--points 1000] [--samples 36]
+    .venv/bin/python scripts/bench_collision.py [--cell kr210-liner] [--points 1000] [--samples 36] [--jobs 2]
 """
 
 import argparse
+import multiprocessing
 import os
 import time
 
@@ -57,12 +59,46 @@ def task_nodes(cell, T_part_flange: np.ndarray, samples: int):
     return sols[k], np.tile(q_P, (len(T_part_flange), 1))[k[0]]
 
 
+_WORLD = None  # the world shared with forked workers
+
+
+def _check_chunk(q):
+    t0 = time.process_time()
+    pair = _WORLD.check(*q).pair
+    return pair, time.process_time() - t0
+
+
+def check_in_processes(world, q_R: np.ndarray, q_P: np.ndarray, jobs: int):
+    """``world.check`` over chunks in ``jobs`` forked processes: first pair (N,) and the workers'
+    CPU time (s)."""
+    global _WORLD
+    _WORLD = world
+    chunks = np.array_split(np.arange(len(q_R)), 4 * jobs)
+    with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        out = pool.map(_check_chunk, [(q_R[c], q_P[c]) for c in chunks])
+    return np.concatenate([o[0] for o in out]), sum(o[1] for o in out)
+
+
+def best_time(fn, repeats: int):
+    """(fastest wall time in s, its CPU time in this process in s, last result) of ``repeats``
+    calls of fn."""
+    best, cpu = np.inf, np.inf
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = fn()
+        if time.perf_counter() - t0 < best:
+            best, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return best, cpu, out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cell", default="kr210-liner")
     ap.add_argument("--points", type=int, default=1000, help="task points")
     ap.add_argument("--samples", type=int, default=36, help="positioner samples per axis")
     ap.add_argument("--exact", type=int, default=20_000, help="nodes for the check_exact comparison")
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes for the parallel check (1 = none)")
+    ap.add_argument("--repeats", type=int, default=3, help="timed repeats (the fastest counts)")
     args = ap.parse_args()
     cell = load_cell(args.cell)
     t0 = time.perf_counter()
@@ -75,26 +111,24 @@ def main() -> None:
     print(f"{args.cell}: world built in {build:.2f} s, {len(world.pair_names)} pairs; {args.points} task points x "
           f"{args.samples ** cell.positioner.chain.n_joints} positioner samples -> {n} in-limit IK nodes")
 
-    t0 = time.perf_counter()
-    res = world.check(q_R, q_P)
-    t_check = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    head = world.check_head_vs_part(T_part_flange)
-    t_head = time.perf_counter() - t0
-    print(f"check:              {n / t_check:10.0f} nodes/s   ({n} nodes in {t_check:.2f} s; collide "
-          f"{res.collides.mean():.1%}; decided without fcl {np.mean(res.fcl_tests == 0):.1%}; "
-          f"fcl tests/node {res.fcl_tests.mean():.2f})")
-    print(f"check_head_vs_part: {len(head) / t_head:10.0f} poses/s   (collide {head.mean():.1%})")
-
+    t_check, cpu, res = best_time(lambda: world.check(q_R, q_P), args.repeats)
+    robot_pairs = sum(g not in ("positioner", "head-part") for g in world.pair_groups)
+    print(f"check, 1 process:   {n / t_check:10.0f} nodes/s wall, {n / cpu:8.0f} per CPU-second   "
+          f"(collide {res.collides.mean():.1%}; nodes decided without fcl {np.mean(res.fcl_tests == 0):.1%}; "
+          f"fcl pair tests per node {res.fcl_tests.mean():.2f} of {robot_pairs} pairs)")
+    if args.jobs > 1:
+        t_par, _, (pair, cpu) = best_time(lambda: check_in_processes(world, q_R, q_P, args.jobs), args.repeats)
+        print(f"check, {args.jobs} processes: {n / t_par:10.0f} nodes/s wall, {n / cpu:8.0f} per worker CPU-second   "
+              f"(pool start included; same verdicts: {np.array_equal(pair, res.pair)})")
+    t_head, _, head = best_time(lambda: world.check_head_vs_part(T_part_flange), args.repeats)
+    print(f"check_head_vs_part: {len(T_part_flange) / t_head:10.0f} poses/s   (collide {head.collides.mean():.1%})")
     m = min(n, args.exact)
     pick = rng.choice(n, m, replace=False)
-    t0 = time.perf_counter()
-    ref = world.check_exact(q_R[pick], q_P[pick])
-    t_exact = time.perf_counter() - t0
+    t_exact, _, ref = best_time(lambda: world.check_exact(q_R[pick], q_P[pick]), 1)
     full = world.check(q_R[pick], q_P[pick], include_head_part=True, include_positioner=True)
-    same = bool(np.array_equal(full.pair, ref.pair))
-    print(f"check_exact:        {m / t_exact:10.0f} nodes/s   ({m} nodes; verdicts and pairs equal to "
-          f"check(include_head_part=True, include_positioner=True): {same})")
+    print(f"check_exact:        {m / t_exact:10.0f} nodes/s   ({m} nodes; check with include_head_part and "
+          f"include_positioner gives the same pairs: {np.array_equal(full.pair, ref.pair)})")
+    print("most frequent first colliding pairs (share of nodes):")
     names, counts = np.unique(res.pair[res.collides], return_counts=True)
     for p, c in sorted(zip(names, counts), key=lambda pc: -pc[1])[:5]:
         print(f"  {c / n:6.1%}  {world.pair_names[p]}")

@@ -127,14 +127,24 @@ def test_sphere_geodesic_is_a_great_circle(sphere, p, heading):
     d = d - (d @ n) * n                                       # the direction the tracer uses
     curve = tracer(sphere).trace(face, start, d, np.pi)       # once around (2πr)
     plane = np.cross(start, d) / np.linalg.norm(np.cross(start, d))
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(curve.points, axis=0), axis=1))])
     off = np.abs(curve.points @ plane)
-    # straight on the faceted sphere is not quite a great circle (the curvature sits in the
-    # vertices): measured ≤ 0.75 mm over the first 0.3 m for random starts, up to 1.2 mm along the
-    # mesh's own vertex lines; ≤ 12 mm (2.5 % of the radius) once around
-    assert off[arc <= 0.3].max() <= 1.5e-3
-    assert off.max() <= 0.03 * 0.5
+    assert off.max() <= 1e-3
     assert np.abs(np.linalg.norm(curve.points, axis=1) - 0.5).max() <= 2e-4
+
+
+def test_unfolding_keeps_the_angle_to_each_crossed_edge(sphere):
+    """crease = 0: the direction is carried by unfolding alone (the faceted surface's geodesic)."""
+    face, p = locate(sphere, [0.1, 0.2, 0.4])
+    curve = tracer(sphere, crease=0.0).trace(face, p, [1.0, -0.3, 0.1], 1.0)
+    seg = np.diff(curve.points, axis=0)
+    seg /= np.linalg.norm(seg, axis=1, keepdims=True)
+    v = sphere.mesh.vertices[sphere.mesh.faces[curve.faces[1:-1]]]     # triangle entered at each crossing
+    edge_to = np.linalg.norm(np.cross(v - curve.points[1:-1, None], np.roll(v, -1, axis=1) - v), axis=2)
+    k = np.argmin(edge_to, axis=1)                                      # its edge through the crossing
+    rows = np.arange(len(k))
+    e = v[rows, (k + 1) % 3] - v[rows, k]
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    assert np.abs(np.einsum("nd,nd->n", seg[:-1], e) - np.einsum("nd,nd->n", seg[1:], e)).max() <= 1e-9
 
 
 def test_closed_mesh_stops_at_the_length_limit(liner):
@@ -157,8 +167,8 @@ def test_stop_predicate_ends_the_trace_at_the_first_true_point(liner):
 
 
 def test_degenerate_direction_is_refused(liner):
-    face, p = locate(liner, [0.0, 0.0, 0.3])
-    for d in (liner.mesh.face_normals[face], np.zeros(3)):
+    face, p = locate(liner, [0.005, 0.002, 0.3])
+    for d in (liner.normals_at(np.array([face]), p[None])[0], np.zeros(3)):
         with pytest.raises(ValueError, match="normal to the surface"):
             tracer(liner).trace(face, p, d, 1.0)
 

@@ -14,7 +14,7 @@ import trimesh
 
 from fpcell.cam.config import PlyConfig
 from fpcell.cam.surface import Surface, SurfaceCurve
-from fpcell.cam.trace import tracer
+from fpcell.cam.trace import Tracer, tracer
 from fpcell.core.errors import ConfigError
 
 REACH = 5.0           # length cap of each half-course, in bounding-box diagonals
@@ -38,7 +38,7 @@ def geodesic_courses(surface: Surface, ply: PlyConfig, width: float) -> list[Sur
     if ply.count > 1:
         side = trace.trace(face, point, np.cross(normal, tangent), (ply.count - 1) * width)
         starts += _along(surface, side, width * np.arange(1, ply.count))
-    return [_both_ways(surface, f, p, t, REACH * diag) for f, p, t in starts]
+    return [_both_ways(trace, f, p, t, REACH * diag) for f, p, t in starts]
 
 
 def _start(surface: Surface, ply: PlyConfig, diag: float) -> tuple[int, np.ndarray]:
@@ -59,7 +59,7 @@ def _start(surface: Surface, ply: PlyConfig, diag: float) -> tuple[int, np.ndarr
 
 def _along(surface: Surface, side: SurfaceCurve, distances: np.ndarray) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """(face, point, course direction) at arc lengths ``distances`` along the perpendicular
-    geodesic ``side``; the direction is the side direction turned back by 90° in the triangle."""
+    geodesic ``side``; the direction is the side direction turned back by 90° about the normal."""
     seg = np.diff(side.points, axis=0)
     seg_len = np.linalg.norm(seg, axis=1)
     arc = np.concatenate([[0.0], np.cumsum(seg_len)])
@@ -69,13 +69,13 @@ def _along(surface: Surface, side: SurfaceCurve, distances: np.ndarray) -> list[
         u = seg[i] / seg_len[i]
         point = side.points[i] + (d - arc[i]) * u
         face = int(side.faces[i])
-        out.append((face, point, np.cross(u, surface.face_normals_at(np.array([face]))[0])))
+        out.append((face, point, np.cross(u, surface.normals_at(np.array([face]), point[None])[0])))
     return out
 
 
-def _both_ways(surface: Surface, face: int, point: np.ndarray, tangent: np.ndarray, cap: float) -> SurfaceCurve:
-    """The geodesic through ``point`` along ±``tangent``, ordered along +``tangent``."""
-    trace = tracer(surface)
+def _both_ways(trace: Tracer, face: int, point: np.ndarray, tangent: np.ndarray, cap: float) -> SurfaceCurve:
+    """The geodesic through ``point`` along ±``tangent``, ordered along +``tangent``, each half at
+    most ``cap`` m long."""
     ahead = trace.trace(face, point, tangent, cap)
     behind = trace.trace(face, point, -tangent, cap)
     return SurfaceCurve(np.concatenate([behind.points[:0:-1], ahead.points]),

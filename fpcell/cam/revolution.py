@@ -17,8 +17,13 @@ the geodesic is modelled). It ends where it comes back to its start plane after 
 domes. A dome with an opening wider than R·sin α stops the course at the opening's edge (the
 course is returned as traced); on a closed mesh the course passes the pole region as traced.
 
-Hoop: one close-pitched helix over the cylinder, pitch = course width, from ``start_m`` to
-``end_m``, ending exactly on the end plane. Metres, radians.
+Hoop: one close-pitched helix over the cylinder, pitch = course width, starting at phase 0
+at ``start_m`` and ending exactly on the end plane at ``end_m``. It is traced by unfolding alone
+(``crease=0``): the faceted cylinder is developable, so that is exact there, whereas smooth
+normals at the cylinder's ends are blended with the domes' and would bend a near-circumferential
+path (Clairaut: near 90° a tiny apparent change of radius turns it a lot). On a faceted cylinder
+the pitch is the polygon's perimeter / tan α, a little under the width (0.02 % for 96 facets).
+Metres, radians.
 """
 
 from dataclasses import dataclass
@@ -33,6 +38,7 @@ from fpcell.core.errors import ConfigError
 
 REVOLUTION_TOLERANCE = 0.01   # largest self-distance of the turned surface, × the largest radius
 CYLINDER_TOLERANCE = 1e-3     # radius variation still counted as cylindrical, × the largest radius
+PLANE_TOLERANCE = 1e-9        # m: a point this close to a course's start plane is on it
 CHECK_VERTICES = 400          # vertices turned about the axis for the revolution check
 CHECK_ANGLES = (1.0, 2.0, 3.0)  # rad: no rational multiple of π, so no mesh symmetry passes by accident
 
@@ -93,12 +99,13 @@ def helix_courses(surface: Surface, ply: PlyConfig, width: float) -> list[Surfac
     cap = 2 * (rev.cylinder[1] - rev.cylinder[0]) / np.cos(alpha) + 10 * np.linalg.norm(surface.mesh.extents)
 
     def back_home(points: np.ndarray) -> np.ndarray:
-        """True at the point that crosses the start plane for the second time."""
-        above = rev.axial(points[1:]) > z_start
-        flips = np.flatnonzero(above[1:] != above[:-1])
+        """True at the point that crosses the start plane for the second time (points on the
+        plane, like the start, count on neither side)."""
+        dz = rev.axial(points) - z_start
+        off = np.flatnonzero(np.abs(dz) > PLANE_TOLERANCE)
+        flips = off[1:][np.sign(dz[off[1:]]) != np.sign(dz[off[:-1]])]
         mask = np.zeros(len(points), bool)
-        if len(flips) >= 2:
-            mask[flips[1] + 2] = True
+        mask[flips[1:2]] = True
         return mask
 
     courses = []
@@ -134,7 +141,7 @@ def hoop_courses(surface: Surface, ply: PlyConfig, width: float) -> list[Surface
     def past_end(points: np.ndarray) -> np.ndarray:
         return ahead * (rev.axial(points) - end) >= 0.0
 
-    curve = tracer(surface).trace(face, point, tangent, cap, stop=past_end)
+    curve = tracer(surface, crease=0.0).trace(face, point, tangent, cap, stop=past_end)
     return [_clip(rev, curve, end) if past_end(curve.points[-1:])[0] else curve]
 
 

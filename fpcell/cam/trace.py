@@ -1,15 +1,16 @@
 """Geodesic tracing across triangles: go straight on the surface from a point and a direction.
 
 Inside a triangle the path is a straight segment. Its direction is carried along the path by
-the surface's smooth normals (``Surface.vertex_normals``, interpolated along each edge): from one
-edge crossing to the next it turns only with the normal (the smallest rotation taking one
-normal to the next, i.e. parallel transport: no turning within the tangent plane), and in each
-triangle it is that direction turned into the triangle's plane. Where the smooth normal is the
-face normal (flat or truly faceted parts) this is exactly unfolding the next triangle across
-the edge (the path keeps its angle to the crossed edge); on the mesh of a smooth part it
-follows the smooth surface's geodesic far more closely than unfolding alone, whose curvature
-sits in the vertices and bends paths passing near them. Should the turned direction point back
-over the edge just crossed (a very coarse mesh), that step unfolds instead.
+the surface's smooth normals: from one edge crossing to the next it turns only with the normal
+(the smallest rotation taking one normal to the next, i.e. parallel transport: no turning within
+the tangent plane), and in each triangle it is that direction turned into the triangle's plane.
+The normals are blended per triangle corner from the triangles around the vertex that are
+within 30° of it, so creases (a cylinder's rim, a mold's edge) stay sharp. Where the normal is
+the face normal (flat or truly faceted parts) this is exactly unfolding the next triangle across
+the edge (the path keeps its angle to the crossed edge); on the mesh of a smooth part it follows
+the smooth surface's geodesic far more closely than unfolding alone, whose curvature sits in the
+vertices and bends paths passing near them. Should the turned direction point back over the
+edge just crossed (a very coarse mesh), that step unfolds instead.
 
 A path that meets a vertex (within 1e-5 of an edge length) goes through it, into the triangle
 around it that its direction points into. The trace ends at a mesh boundary (edge or vertex),
@@ -32,20 +33,21 @@ from fpcell.cam.surface import Surface, SurfaceCurve
 SNAP = 1e-5           # a crossing this close to an edge's end (× edge length) goes through the vertex
 MAX_STALLS = 1000     # steps in a row too short to add a point before the trace gives up
 CHUNK = 256           # crossings traced between two calls of the stop predicate
+CREASE = np.radians(30.0)  # triangles meeting at a vertex at more than this don't share a normal
 _OTHER = ((1, 2), (0, 2), (0, 1))   # edges to leave by after entering through edge k
 _OPPOSITE = ((1,), (2,), (0,))      # the edge to leave by from corner k
 
 Vec = tuple[float, float, float]
 
-_tracers: "weakref.WeakKeyDictionary[Surface, Tracer]" = weakref.WeakKeyDictionary()
+_tracers: "weakref.WeakKeyDictionary[Surface, dict[float, Tracer]]" = weakref.WeakKeyDictionary()
 
 
-def tracer(surface: Surface) -> "Tracer":
-    """The surface's `Tracer`, built on first use and cached for the life of the surface."""
-    t = _tracers.get(surface)
-    if t is None:
-        t = _tracers[surface] = Tracer(surface)
-    return t
+def tracer(surface: Surface, crease: float = CREASE) -> "Tracer":
+    """The surface's `Tracer` for ``crease``, built on first use and cached for the life of the surface."""
+    by_crease = _tracers.setdefault(surface, {})
+    if crease not in by_crease:
+        by_crease[crease] = Tracer(surface, crease)
+    return by_crease[crease]
 
 
 class Tracer:
@@ -53,10 +55,12 @@ class Tracer:
     the triangles around each vertex.
 
     Half-edge ``h = 3·face + k`` is the face's edge from corner k to corner k+1 (mod 3); corners
-    run counter-clockwise seen from outside (along the face normal).
+    run counter-clockwise seen from outside (along the face normal). ``crease`` rad: triangles
+    meeting at a vertex at a larger angle keep their normals apart; 0 makes every edge a crease,
+    so the direction is carried by unfolding alone (the exact geodesic of the faceted surface).
     """
 
-    def __init__(self, surface: Surface):
+    def __init__(self, surface: Surface, crease: float = CREASE):
         mesh = surface.mesh
         faces = np.asarray(mesh.faces)
         tri = np.asarray(mesh.vertices)[faces]                        # (F, 3, 3)
@@ -82,9 +86,10 @@ class Tracer:
         self._angle = mesh.face_angles.ravel().tolist()               # rad at corner k
         self._ex, self._ey = [tuple(r) for r in x.tolist()], [tuple(r) for r in y.tolist()]
         self._normal = [tuple(r) for r in mesh.face_normals.tolist()]
-        self._vnormal = [tuple(r) for r in surface.vertex_normals.tolist()]
+        self._cnormal = [tuple(r) for r in _corner_normals(mesh, by_vertex, crease).tolist()]  # (3F,)
+        self._next = (np.arange(3 * len(faces)) - np.arange(3 * len(faces)) % 3
+                      + (np.arange(3 * len(faces)) + 1) % 3).tolist()   # half-edge after h in its face
         self._corner_of = v0.tolist()
-        self._ends = self._v1.tolist()
         self._fan = by_vertex.tolist()
         self._fan_start = np.concatenate([[0], np.cumsum(np.bincount(v0, minlength=len(mesh.vertices)))]).tolist()
         self._boundary = np.isin(np.arange(len(mesh.vertices)), v0[twin < 0]).tolist()
@@ -100,31 +105,13 @@ class Tracer:
         holding the segment from point i to i+1 (the last point's own triangle for the last).
         Raises ValueError for a direction (nearly) normal to the surface.
         """
-        point = np.asarray(point, float)
-        qx, qy = self._inside(face, point)
-        corner = self._corner_at(face, qx, qy)
-        if corner >= 0:
-            v = self._corner_of[3 * face + corner]
-            start, normal = self.surface.mesh.vertices[v], np.asarray(self._vnormal[v])
-        else:
-            start = self._origin[face] + qx * np.asarray(self._ex[face]) + qy * np.asarray(self._ey[face])
-            normal = self.surface.normals_at(np.array([face]), start[None])[0]
-        d = np.asarray(direction, float)
-        d_s = d - (d @ normal) * normal                                # along the surface
-        if not np.linalg.norm(d_s) > 1e-9 * np.linalg.norm(d):
-            raise ValueError("the trace direction is normal to the surface (or zero)")
-        d_s, n_p = tuple((d_s / np.linalg.norm(d_s)).tolist()), tuple(normal.tolist())
-        if corner >= 0:                                # on a vertex: into the triangle ahead
-            left = self._from_vertex(v, d_s, n_p)
-            if left is None:                           # a boundary vertex, heading off the surface
-                return SurfaceCurve(start[None], np.array([face]))
-            f, corner, dx, dy = left
-            qx, qy, cands = self._px[3 * f + corner], self._py[3 * f + corner], _OPPOSITE[corner]
-        else:
-            f, cands = face, (0, 1, 2)
-            dx, dy = self._in_plane(f, d_s, n_p)
+        begun = self._begin(face, np.asarray(point, float), np.asarray(direction, float))
+        if begun is None:                              # from a boundary vertex, heading off the surface
+            return SurfaceCurve(np.asarray(point, float)[None], np.array([face]))
+        start, f, qx, qy, cands, dx, dy, d_s, n_p = begun
 
         px, py, ux, uy, ln, twin = self._px, self._py, self._ux, self._uy, self._len, self._twin
+        cn, nxt = self._cnormal, self._next
         crossed, params, faces = [], [], [f]           # half-edge and parameter per crossing
         points = [start[None]]                         # 3-D chunks, filled every CHUNK crossings
         remaining, stalls, end = float(max_length), 0, None
@@ -150,18 +137,21 @@ class Tracer:
                 corner = h - base if s <= SNAP else (h - base + 1) % 3
                 t = math.hypot(px[base + corner] - qx, py[base + corner] - qy)
                 s = 0.0 if s <= SNAP else 1.0
-                v = self._corner_of[base + corner]
-                n_q = self._vnormal[v]
-                d_s = _turn(d_s, n_p, n_q)
-                left = self._from_vertex(v, d_s, n_q)
+                n_q = cn[base + corner]
+                left = self._from_vertex(base + corner, _turn(d_s, n_p, n_q), n_q)
                 ahead = -1 if left is None else left[0]
             else:
-                a, b = self._vnormal[self._corner_of[h]], self._vnormal[self._ends[h]]
+                a, b = cn[h], cn[nxt[h]]
                 n_q = _unit(((1.0 - s) * a[0] + s * b[0], (1.0 - s) * a[1] + s * b[1], (1.0 - s) * a[2] + s * b[2]))
                 d_s = _turn(d_s, n_p, n_q)
+                n_p = n_q
                 g = twin[h]
                 ahead = -1 if g < 0 else g // 3
-            n_p = n_q
+                if ahead >= 0 and (cn[g] != b or cn[nxt[g]] != a):    # a crease: the normal jumps
+                    a, b = cn[nxt[g]], cn[g]
+                    n_q = _unit(((1.0 - s) * a[0] + s * b[0], (1.0 - s) * a[1] + s * b[1], (1.0 - s) * a[2] + s * b[2]))
+                    d_s = _turn(d_s, n_p, n_q)
+                    n_p = n_q
             remaining = max(remaining - t, 0.0)
             if ahead < 0 or t > SNAP * ln[h]:
                 crossed.append(h)
@@ -174,7 +164,7 @@ class Tracer:
             if ahead < 0 or stalls > MAX_STALLS:
                 break
             if through:
-                f, corner, dx, dy = left
+                f, corner, dx, dy, d_s, n_p = left
                 qx, qy, cands = px[3 * f + corner], py[3 * f + corner], _OPPOSITE[corner]
             else:
                 along = dx * ux[h] + dy * uy[h]        # the unfolded direction, for the fallback
@@ -204,6 +194,28 @@ class Tracer:
                 return _curve(pts[:hit[0] + 1], faces)
         return _curve(pts, faces)
 
+    def _begin(self, face: int, point: np.ndarray, d: np.ndarray) -> tuple | None:
+        """Where the walk starts: (3-D start point, triangle, 2-D point, edges to leave by, unit
+        2-D direction, surface direction, normal); on a vertex, in the triangle around it that
+        ``d`` points into (None if that is off the surface)."""
+        qx, qy, bary = self._inside(face, point)
+        normal = bary @ np.asarray(self._cnormal[3 * face:3 * face + 3])
+        normal /= np.linalg.norm(normal)
+        d_s = d - (d @ normal) * normal                                # along the surface
+        if not np.linalg.norm(d_s) > 1e-6 * np.linalg.norm(d):
+            raise ValueError("the trace direction is normal to the surface (or zero)")
+        d_s, n_p = tuple((d_s / np.linalg.norm(d_s)).tolist()), tuple(normal.tolist())
+        corner = self._corner_at(face, qx, qy)
+        if corner < 0:
+            start = self._origin[face] + qx * np.asarray(self._ex[face]) + qy * np.asarray(self._ey[face])
+            return (start, face, qx, qy, (0, 1, 2)) + self._in_plane(face, d_s, n_p) + (d_s, n_p)
+        left = self._from_vertex(3 * face + corner, d_s, n_p)
+        if left is None:
+            return None
+        f, k, dx, dy, d_s, n_p = left
+        start = self.surface.mesh.vertices[self._corner_of[3 * face + corner]]
+        return start, f, self._px[3 * f + k], self._py[3 * f + k], _OPPOSITE[k], dx, dy, d_s, n_p
+
     def _in_plane(self, face: int, d_s: Vec, n: Vec) -> tuple[float, float]:
         """Unit 2-D direction in the triangle's frame of the surface direction ``d_s`` at normal ``n``."""
         d = _turn(d_s, n, self._normal[face])
@@ -212,14 +224,16 @@ class Tracer:
         norm = math.hypot(dx, dy)
         return dx / norm, dy / norm
 
-    def _from_vertex(self, v: int, d_s: Vec, n: Vec) -> tuple[int, int, float, float] | None:
-        """Leave vertex ``v`` along the surface direction ``d_s`` at normal ``n``: into the triangle
-        around it whose corner the direction, turned into its plane, points into (or misses
-        least): (face, its corner at v, unit 2-D direction there); None where the direction heads
-        off the surface from a boundary vertex."""
+    def _from_vertex(self, corner: int, d_s: Vec, n: Vec) -> tuple[int, int, float, float, Vec, Vec] | None:
+        """Leave the vertex at half-edge ``corner`` (its start) along the surface direction ``d_s``
+        at normal ``n``: into the triangle around the vertex whose corner the direction, turned to
+        that corner's normal and into its plane, points into (or misses least). Returns (face, its
+        corner at the vertex, unit 2-D direction there, surface direction, normal), or None where
+        the direction heads off the surface from a boundary vertex."""
+        v = self._corner_of[corner]
         best = (math.inf, -1, 0.0)
         for e in self._fan[self._fan_start[v]:self._fan_start[v + 1]]:
-            dx, dy = self._in_plane(e // 3, d_s, n)
+            dx, dy = self._in_plane(e // 3, _turn(d_s, n, self._cnormal[e]), self._cnormal[e])
             turn = math.atan2(self._ux[e] * dy - self._uy[e] * dx, self._ux[e] * dx + self._uy[e] * dy)
             miss = max(-turn, turn - self._angle[e], 0.0)
             if miss < best[0]:
@@ -228,17 +242,20 @@ class Tracer:
         if miss > 1e-9 and self._boundary[v]:
             return None
         c, s = math.cos(turn), math.sin(turn)
-        return e // 3, e % 3, c * self._ux[e] - s * self._uy[e], s * self._ux[e] + c * self._uy[e]
+        return (e // 3, e % 3, c * self._ux[e] - s * self._uy[e], s * self._ux[e] + c * self._uy[e],
+                _turn(d_s, n, self._cnormal[e]), self._cnormal[e])
 
-    def _inside(self, face: int, point: np.ndarray) -> tuple[float, float]:
-        """2-D coordinates of ``point`` in the triangle's frame, moved onto the triangle if outside."""
+    def _inside(self, face: int, point: np.ndarray) -> tuple[float, float, np.ndarray]:
+        """2-D coordinates of ``point`` in the triangle's frame and its barycentric coordinates
+        (3,), moved onto the triangle if outside."""
         rel = point - self._origin[face]
         q = np.array([rel @ self._ex[face], rel @ self._ey[face]])
         c = self._corners[face]
         b = np.linalg.solve(np.column_stack([c[1] - c[0], c[2] - c[0]]), q - c[0])
         bary = np.clip([1.0 - b.sum(), b[0], b[1]], 0.0, None)
-        q = (bary / bary.sum()) @ c
-        return float(q[0]), float(q[1])
+        bary /= bary.sum()
+        q = bary @ c
+        return float(q[0]), float(q[1]), bary
 
     def _corner_at(self, face: int, qx: float, qy: float) -> int:
         """The corner of ``face`` at 2-D point (qx, qy) (within SNAP of its shortest edge), or -1."""
@@ -254,6 +271,25 @@ class Tracer:
         h = np.asarray(half_edges, int)
         s = np.asarray(params, float)[:, None]
         return v[self._v0[h]] * (1.0 - s) + v[self._v1[h]] * s
+
+
+def _corner_normals(mesh, by_vertex: np.ndarray, crease: float) -> np.ndarray:
+    """Unit normal (3F, 3) at each triangle corner: the corner-angle weighted mean of the normals
+    of the triangles around its vertex within ``crease`` rad of the triangle's own (always
+    including itself). ``by_vertex`` (3F,) orders the corners by vertex."""
+    corner_vertex = mesh.faces.ravel()
+    count = np.bincount(corner_vertex, minlength=len(mesh.vertices))
+    first = np.concatenate([[0], np.cumsum(count)])[:-1]
+    size = count[corner_vertex[by_vertex]]                             # per sorted corner: its fan size
+    i = np.repeat(np.arange(len(by_vertex)), size)                     # all pairs in each fan
+    j = first[corner_vertex[by_vertex]][i] + np.arange(len(i)) - np.repeat(np.cumsum(size) - size, size)
+    ci, cj = by_vertex[i], by_vertex[j]
+    fn = mesh.face_normals
+    keep = (np.einsum("nd,nd->n", fn[ci // 3], fn[cj // 3]) >= np.cos(crease)) | (ci // 3 == cj // 3)
+    ci, cj = ci[keep], cj[keep]
+    weighted = fn[cj // 3] * mesh.face_angles.ravel()[cj, None]
+    acc = np.stack([np.bincount(ci, weighted[:, d], len(by_vertex)) for d in range(3)], axis=1)
+    return acc / np.linalg.norm(acc, axis=1, keepdims=True)
 
 
 def _turn(v: Vec, a: Vec, b: Vec) -> Vec:

@@ -31,15 +31,19 @@ Pairs of shapes that never move relative to each other — robot base, positione
 environment among each other; the part vs fixtures and faceplate — are checked once, when the
 world is built: a collision there is a ``ConfigError``.
 
-``check`` decides each (node, pair) with conservative filters, cheapest first, and sends only
-what they cannot clear to fcl: (1) bounding spheres, (2) the smaller shape's bounding sphere vs the
-larger shape's oriented box, (3) oriented box vs box (separating axes; cylinders and meshes by
-their boxes), (4) for the part, a cover of the other shape by small spheres against a voxel lower
-bound of the distance to the part surface. A filter calls a pair free only with ``EPS`` to spare,
-so its verdicts equal fcl's (``check_exact``, every pair with fcl, is the reference).
+``check`` skips pairs that cannot meet anywhere in the joint ranges (each moving shape stays in
+a ball about its mechanism's first joint) and decides the others per (node, pair) with
+conservative filters, cheapest first, sending only what they cannot clear to fcl: (1) a shape's
+bounding sphere vs a world-fixed shape's box, vs a voxel lower bound of the distance to the part
+surface, or vs another moving shape's bounding sphere and then (the smaller's sphere) its box;
+(2) oriented box vs box by separating axes (cylinders and meshes by their boxes); (3) for the
+part, a cover of the other shape by small spheres against the voxel bound. A filter calls a pair
+free only with ``EPS`` to spare, so the verdicts and reported pairs equal ``check_exact`` (every
+pair of every node through fcl), the reference the tests hold it to.
 
 The part is its triangle surface, as fcl sees it: a shape entirely inside a closed part without
-crossing its surface is not reported.
+crossing its surface is not reported. A world keeps one fcl object per shape and moves it for each
+test, so it is not thread-safe: parallelise with processes (e.g. forked after building it).
 """
 
 from dataclasses import dataclass
@@ -52,7 +56,6 @@ from scipy import ndimage
 from fpcell.cam.mesh import load_part_mesh
 from fpcell.cell.model import Cell
 from fpcell.cell.shapes import Shape
-from fpcell.core import se3
 from fpcell.core.errors import ConfigError
 
 GROUPS = ("positioner", "head-part", "robot-environment", "robot-positioner", "robot-part", "robot-self")
@@ -63,7 +66,7 @@ SDF_CELL = 0.02         # m: voxel edge of the part distance grid (grown to stay
 SDF_MARGIN = 0.3        # m: the grid covers the part's box grown by this on every side
 SDF_MAX_CELLS = 4_000_000
 MAX_SPLIT = 4           # at most this many covering spheres along each edge of a shape's box
-CHUNK = 512             # nodes per vectorised batch (small enough for the temporaries to stay in cache)
+CHUNK = 1024            # nodes per vectorised batch (small enough for the temporaries to stay in cache)
 _FIXED, _AT_PART, _MOVING = range(3)  # pair kinds: b world-fixed, b the part, both moving
 
 
@@ -156,9 +159,9 @@ class CollisionWorld:
         q_R, q_P = self._joints(q_R, q_P)
         return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), set(range(len(GROUPS))), False)
 
-    def check_head_vs_part(self, T_part_flange, exact: bool = False) -> np.ndarray:
-        """(n,) True where the head body at flange poses T_part_flange (n, 4, 4), in the part
-        frame, touches the part (``exact``: fcl on every pair, no filter)."""
+    def check_head_vs_part(self, T_part_flange, exact: bool = False) -> CollisionResult:
+        """Head body vs part for flange poses T_part_flange (n, 4, 4) in the part frame — the
+        head-part pairs of every node of a task point (``exact``: fcl on every pair, no filter)."""
         T = np.asarray(T_part_flange, dtype=float)
         if T.ndim != 3 or T.shape[1:] != (4, 4) or not np.isfinite(T).all():
             raise ValueError(f"T_part_flange must be finite with shape (n, 4, 4), got {T.shape}")
@@ -172,13 +175,17 @@ class CollisionWorld:
             R[:, self._part], t[:, self._part] = self._T_part_box[:3, :3], self._T_part_box[:3, 3]
             return R, t
 
-        return self._run(poses, len(T), {1}, not exact).collides
+        return self._run(poses, len(T), {1}, not exact)
 
-    def check_positioner(self, q_P, exact: bool = False) -> np.ndarray:
-        """(m,) True where positioner axes q_P (m, nP) collide with the environment, the robot
-        base or the positioner itself (``exact``: fcl on every pair, no filter)."""
+    def check_positioner(self, q_P, exact: bool = False) -> CollisionResult:
+        """The positioner-only pairs (moving positioner, fixtures and part vs the environment,
+        the robot base and the positioner itself) for axes q_P (m, nP), each distinct row
+        evaluated once (``exact``: fcl on every pair, no filter)."""
         q_P = self._axes(q_P)
-        return self._run(lambda s: self._poses(None, q_P[s]), len(q_P), {0}, not exact).collides
+        values, index = np.unique(q_P, axis=0, return_inverse=True)  # callers often repeat samples
+        res = self._run(lambda s: self._poses(None, values[s]), len(values), {0}, not exact)
+        index = index.reshape(-1)
+        return CollisionResult(res.collides[index], res.pair[index], res.pair_names, res.fcl_tests[index])
 
     # ------------------------------------------------------------------ construction
 
@@ -250,6 +257,9 @@ class CollisionWorld:
         self._pa = np.array([c[1] for c in candidates], dtype=int)
         self._pb = np.array([c[2] for c in candidates], dtype=int)
         self._pair_names = tuple(f"{self._bodies[a].name} vs {self._bodies[b].name}" for _, a, b in candidates)
+        reach = [self._reach(i) for i in range(len(self._bodies))]  # head-part poses come from the caller:
+        self._can_meet = np.array([g == GROUPS.index("head-part") or self._within_reach(reach, a, b)
+                                   for g, a, b in candidates], dtype=bool)
         self._kind = np.where(self._pb == self._part, _AT_PART, np.where(self._carrier[self._pb] == 0, _FIXED, _MOVING))
         fixed = np.unique(self._pb[self._kind == _FIXED])  # world-fixed bodies b: rotations side by side
         self._fixed_col = np.searchsorted(fixed, self._pb)
@@ -268,6 +278,31 @@ class CollisionWorld:
         R, t = self._poses(q_R, q_P)
         return {(a, b) for a, b in adjacent
                 if all(self._touch(R[k], t[k], a, b, CONTACT_TOL) for k in range(len(q_R)))}
+
+    def _reach(self, i: int) -> tuple[np.ndarray, float]:
+        """A world point and a radius (m) such that body i stays in that ball in every
+        configuration: about the first joint's origin, the chain's offsets (plus prismatic travel)
+        up to the body's frame, then the body's centre offset and bounding radius."""
+        body = self._bodies[i]
+        if body.carrier == 0:
+            return self._t_cb[i], body.radius
+        robot = body.mechanism == "robot"
+        mech = self.cell.robot if robot else self.cell.positioner
+        chain, T_world_base = mech.chain, self.cell.T_world_robot if robot else self.cell.T_world_positioner
+        radius = float(np.sum(np.linalg.norm(chain.T_fixed[1:body.frame, :3, 3], axis=1)))
+        for j in range(body.frame):
+            if chain.joint_types[j] == "prismatic":
+                radius += max(abs(mech.limits.lower[j]), abs(mech.limits.upper[j]))
+        return (T_world_base @ chain.T_fixed[0])[:3, 3], radius + float(np.linalg.norm(self._t_cb[i])) + body.radius
+
+    def _within_reach(self, reach, a: int, b: int) -> bool:
+        """False when bodies a and b are apart in every configuration (by their reach balls, and
+        the box of b when b is fixed in the world)."""
+        (ca, ra), (cb, rb) = reach[a], reach[b]
+        if self._carrier[b] == 0:
+            gap = np.maximum(np.abs(self._R_cb[b].T @ (ca - cb)) - self._half[b], 0.0)
+            return bool(np.linalg.norm(gap) <= ra + EPS)
+        return bool(np.linalg.norm(ca - cb) <= ra + rb + EPS)
 
     @staticmethod
     def _home(limits) -> np.ndarray:
@@ -318,7 +353,7 @@ class CollisionWorld:
     def _run(self, poses, n: int, groups: set[int], filtered: bool) -> CollisionResult:
         """Evaluate the pairs of ``groups`` for n nodes in chunks; ``poses(slice)`` gives a chunk's
         (R, t) as from ``_poses``."""
-        pairs = np.flatnonzero(np.isin(self._group, sorted(groups)))
+        pairs = np.flatnonzero(np.isin(self._group, sorted(groups)) & (self._can_meet | (not filtered)))
         pair = np.full(n, -1, dtype=np.int16)
         tests = np.zeros(n, dtype=np.int32)
         for start in range(0, n, CHUNK):
@@ -338,10 +373,13 @@ class CollisionWorld:
         n = len(R)
         # pairs with a world-fixed body b: a's bounding sphere vs b's box (all boxes in one product)
         a, col = self._pa[fixed], self._fixed_col[fixed]
-        local = (t.reshape(-1, 3) @ self._fixed_R).reshape(n, -1, len(self._fixed_t), 3)[:, a, col]
-        gap = np.maximum(np.abs(local - self._fixed_t[col]) - self._half[self._pb[fixed]], 0.0)
-        reach = self._radius[a] + EPS
-        n1, k1 = np.nonzero(np.einsum("npi,npi->np", gap, gap) <= reach * reach)
+        local = (t.reshape(-1, 3) @ self._fixed_R).reshape(n, t.shape[1], len(self._fixed_t), 3)[:, a, col]
+        local -= self._fixed_t[col]
+        np.abs(local, out=local)
+        local -= self._half[self._pb[fixed]]
+        gap = np.maximum(local, 0.0, out=local)
+        limit = self._radius[a] + EPS
+        n1, k1 = np.nonzero(np.einsum("npi,npi->np", gap, gap) <= limit * limit)
         # pairs with the part: a's bounding sphere vs the surface distance bound
         a = self._pa[at_part]
         local = (t[:, a] - t[:, self._part, None]) @ R[:, self._part]
@@ -349,8 +387,8 @@ class CollisionWorld:
         # pairs of moving bodies: bounding spheres, then the smaller's sphere vs the larger's box
         a, b = self._pa[moving], self._pb[moving]
         d = t[:, a] - t[:, b]
-        reach = self._radius[a] + self._radius[b] + EPS
-        n3, k3 = np.nonzero(np.einsum("npi,npi->np", d, d) <= reach * reach)
+        limit = self._radius[a] + self._radius[b] + EPS
+        n3, k3 = np.nonzero(np.einsum("npi,npi->np", d, d) <= limit * limit)
         s, l = self._small[moving[k3]], self._large[moving[k3]]
         keep = _sphere_box_maybe(t[n3, s], self._radius[s], R[n3, l], t[n3, l], self._half[l])
         # oriented boxes (the part by its bounding box)
@@ -482,38 +520,42 @@ def _sphere_box_maybe(c, r, R_box, t_box, half) -> np.ndarray:
     centres (M, 3), half extents (M, 3)) by more than EPS."""
     local = np.einsum("mji,mj->mi", R_box, c - t_box)
     gap = np.maximum(np.abs(local) - half, 0.0)
-    reach = r + EPS
-    return np.einsum("mi,mi->m", gap, gap) <= reach * reach
-
-
-_NEXT, _PREV = np.array([1, 2, 0]), np.array([2, 0, 1])
+    limit = r + EPS
+    return np.einsum("mi,mi->m", gap, gap) <= limit * limit
 
 
 def _boxes_maybe(RA, tA, a, RB, tB, b) -> np.ndarray:
     """(M,) False where oriented boxes (rotations (M, 3, 3), centres (M, 3), half extents (M, 3))
     are separated by more than EPS along one of the 15 separating axes (face normals and edge
-    cross products)."""
-    R = np.einsum("mji,mjk->mik", RA, RB)  # B's axes in A's frame
-    t = np.einsum("mji,mj->mi", RA, tB - tA)
-    absR = np.abs(R) + 1e-9  # keeps nearly parallel edge pairs from giving a false separation
-    faces_a = np.abs(t) > a + np.einsum("mij,mj->mi", absR, b) + EPS
-    faces_b = np.abs(np.einsum("mi,mij->mj", t, R)) > np.einsum("mi,mij->mj", a, absR) + b + EPS
-    i1, i2 = _NEXT, _PREV  # axis A_i × B_j, entries [m, i, j]
-    ra = a[:, i1, None] * absR[:, i2, :] + a[:, i2, None] * absR[:, i1, :]
-    rb = b[:, None, i1] * absR[:, :, i2] + b[:, None, i2] * absR[:, :, i1]
-    d = np.abs(t[:, i2, None] * R[:, i1, :] - t[:, i1, None] * R[:, i2, :])
-    edges = (d > ra + rb + EPS).reshape(-1, 9)
-    return ~(faces_a.any(axis=1) | faces_b.any(axis=1) | edges.any(axis=1))
+    cross products). Computed on (M,) vectors per matrix entry, which numpy runs fastest."""
+    A, B = RA.transpose(1, 2, 0), RB.transpose(1, 2, 0)
+    d, a, b = (tB - tA).T, a.T, b.T
+    R = [[A[0, i] * B[0, k] + A[1, i] * B[1, k] + A[2, i] * B[2, k] for k in range(3)] for i in range(3)]
+    t = [A[0, i] * d[0] + A[1, i] * d[1] + A[2, i] * d[2] for i in range(3)]  # B's centre in A's frame
+    Q = [[np.abs(R[i][k]) + 1e-9 for k in range(3)] for i in range(3)]  # +1e-9: nearly parallel edges
+    sep = np.zeros(len(tA), dtype=bool)
+    for i in range(3):
+        sep |= np.abs(t[i]) > a[i] + Q[i][0] * b[0] + Q[i][1] * b[1] + Q[i][2] * b[2] + EPS
+        sep |= np.abs(t[0] * R[0][i] + t[1] * R[1][i] + t[2] * R[2][i]) > \
+            a[0] * Q[0][i] + a[1] * Q[1][i] + a[2] * Q[2][i] + b[i] + EPS
+    for i in range(3):
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for k in range(3):
+            k1, k2 = (k + 1) % 3, (k + 2) % 3
+            sep |= np.abs(t[i2] * R[i1][k] - t[i1] * R[i2][k]) > \
+                a[i1] * Q[i2][k] + a[i2] * Q[i1][k] + b[k1] * Q[i][k2] + b[k2] * Q[i][k1] + EPS
+    return ~sep
 
 
 class _SurfaceDistance:
     """Lower bound (m) of the distance from points to a triangle surface, from a voxel grid.
 
-    The surface is subdivided to edges ≤ e = cell/2 and the voxels holding a vertex are marked;
-    every surface point lies within e/√3 of a vertex, every vertex within cell·√3/2 of its voxel
-    centre, and every query point within cell·√3/2 of its voxel centre, so the Euclidean distance
-    transform minus cell·√3 + e/√3 never exceeds the true distance. Outside the grid the distance
-    to the surface's bounding box is used (also a lower bound everywhere).
+    The surface is subdivided to edges ≤ e = cell/2 and the voxels holding a vertex are marked.
+    Every surface point lies within e/√3 of a vertex (it sees two vertices of its triangle at
+    ≥ 120°), every vertex within cell·√3/2 of its voxel centre, and every query point within
+    cell·√3/2 of its voxel centre, so the Euclidean distance transform of the marked voxels, less
+    cell·√3 + e/√3, never exceeds the true distance. Outside the grid the distance to the
+    surface's bounding box is used (a lower bound everywhere).
     """
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, cell: float):

@@ -1,0 +1,66 @@
+"""fp-plan: the time-optimal robot + positioner motion over a task graph, by dynamic programming."""
+
+import click
+
+from fpcell.cli.common import (common_options, config_options, echo_json, output_option, progress,
+                               reports_errors)
+from fpcell.core.errors import ArtefactError, InfeasibleError, UsageError
+
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.argument("graph_file", metavar="GRAPH.npz")
+@output_option
+@click.option("--plot", "plot_file", default=None, metavar="FILE.png",
+              help="Joint positions and velocities against time with their limits, and the chosen path "
+                   "over the status map.")
+@config_options
+@common_options
+@reports_errors("fp-plan")
+def main(graph_file, output, plot_file, config_file, overrides, as_json, verbose, quiet):
+    """Plan every course of GRAPH.npz (stage I on its grid, stage II bands, lazy collision
+    loop) and write the trajectory to OUTPUT (plan.mcap)."""
+    from fpcell.cell.model import load_cell
+    from fpcell.config import load_stage_config
+    from fpcell.core.digest import digest_bytes, digest_json
+    from fpcell.graph.artefact import read_graph
+    from fpcell.io import read_input_bytes, write_trajectory
+    from fpcell.plan.pipeline import build_plan
+
+    if output == "-" and as_json:
+        raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
+    graph = read_graph(graph_file)
+    cell = load_cell(graph.envelope.summary["cell"])
+    if cell.digest != graph.envelope.inputs.get("cell"):
+        raise ArtefactError(f"{graph_file}: the cell {cell.reference} changed since the graph was built "
+                            "(digest differs); re-run fp-graph")
+    graph_digest = digest_bytes(read_input_bytes(graph_file)) if graph_file != "-" else \
+        digest_json(graph.envelope.to_dict())
+    section = load_stage_config("plan", config_file, cell.process_file, overrides)
+    source = str(config_file or cell.process_file or "configs/default.yaml")
+    art, reports, run = build_plan(graph, graph_digest, cell, section, source,
+                                   progress=lambda msg: progress(f"fp-plan: {msg}", quiet))
+    report = {"output": output, "wall_s": round(run["wall_s"], 3),
+              "infeasible": [vars(r) for r in reports], **(art.envelope.summary if art else {})}
+    if reports:
+        if as_json:
+            echo_json(report)
+        lines = "; ".join(f"{r.course_id}: every path dies at task point {r.layer} ({r.reason})" for r in reports[:10])
+        raise InfeasibleError(f"{len(reports)} of {len(graph.courses)} courses have no motion under the "
+                              f"constraints: {lines}")
+    summary = art.envelope.summary
+    write_trajectory(output, art)
+    if plot_file:
+        from fpcell.plan.plot import plot_plan
+        plot_plan(art, cell, graph, plot_file)
+    if as_json:
+        echo_json(report)
+    elif not quiet:
+        lines = [f"fp-plan: {summary['planned']} courses, {summary['algorithm']}, total {summary['total_time_s']:.3f} s "
+                 f"of motion, planned in {run['wall_s']:.2f} s -> {output}"]
+        for c in summary["courses"]:
+            necks = ", ".join(f"{k} {100 * v:.0f} %" for k, v in sorted(c["bottleneck_share"].items(),
+                                                                         key=lambda kv: -kv[1])[:3])
+            stages = " → ".join(f"{s['total_s']:.3f} s" for s in c["stages"])
+            lines.append(f"  {c['id']}: {c['points']} points, {c['time_s']:.3f} s (stages {stages}), branch "
+                         f"{c['branch']}, bottleneck {necks}" + (f", lazy rounds {c['lazy_rounds']}" if c["lazy_rounds"] else ""))
+        click.echo("\n".join(lines), err=output == "-")

@@ -1,0 +1,211 @@
+"""fp-plan as a library call: graph artefact + cell → per course, the time-optimal node sequence
+(stage I on the graph's grid, stage II passes in a band around it, the lazy collision loop),
+unwrapped joint motion and the trajectory artefact."""
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from fpcell.cell.model import Cell
+from fpcell.config import load_stage_config
+from fpcell.core.digest import digest_json
+from fpcell.graph.artefact import CourseGraph, GraphArtefact
+from fpcell.graph.build import evaluate
+from fpcell.graph.config import graph_config
+from fpcell.graph.status import Status
+from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
+from fpcell.plan.config import PlanConfig, plan_config
+from fpcell.plan.course import CourseMotion, bottlenecks, layered, motion_limits, unwrap_path
+from fpcell.plan.dp import plan as dp_plan
+from fpcell.plan.layered import LayeredGraph, MotionLimits, PlanResult
+
+KIND = "plan"
+SCHEMA = (1, 0)
+
+
+@dataclass(frozen=True)
+class CourseReport:
+    """Why a course has no plan: the layer (task point) where every path dies and the binding rule."""
+
+    course_id: str
+    layer: int
+    reason: str
+
+
+@dataclass
+class Stats:
+    """Work done for one course (figures for the summary)."""
+
+    stages: list
+    lazy_rounds: int = 0
+    lazy_checked: int = 0
+
+
+def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: PlanConfig, cell: Cell,
+           world, stats: Stats) -> tuple[LayeredGraph, PlanResult]:
+    """DP on one layered graph; with UNCHECKED nodes (``unchecked`` (n, M, B) bool), the lazy
+    loop: check the path's nodes and segment midpoints for collision, drop what collides, plan
+    again — until the path is collision-free (or ``lazy_max_rounds``, then infeasible)."""
+    for _ in range(cfg.lazy_max_rounds):
+        res = dp_plan(lg, limits, cfg.algorithm)
+        if not res.feasible or not unchecked.any():
+            return lg, res
+        layers = np.arange(lg.q.shape[0])
+        todo = unchecked[layers, res.node, res.branch]
+        q = lg.q[layers, res.node, res.branch]
+        q_unwrapped, _ = unwrap_path(cell, q, limits.angular)
+        mids = 0.5 * (q_unwrapped[1:] + q_unwrapped[:-1])
+        n_r = len(cell.robot.limits.names)
+        node_hit = np.zeros(len(q), bool)
+        if todo.any():
+            node_hit[todo] = world.check(q[todo, :n_r], q[todo, n_r:], include_head_part=True,
+                                         include_positioner=True).collides
+        mid_hit = world.check(mids[:, :n_r], mids[:, n_r:], include_head_part=True, include_positioner=True).collides
+        stats.lazy_rounds += 1
+        stats.lazy_checked += int(todo.sum()) + len(mids)
+        unchecked = unchecked.copy()
+        unchecked[layers[todo], res.node[todo], res.branch] = False
+        bad = node_hit.copy()
+        bad[1:] |= mid_hit  # a colliding segment removes its end node (conservative)
+        if not bad.any():
+            return lg, res
+        ok = lg.ok.copy()
+        ok[layers[bad], res.node[bad], res.branch] = False
+        lg = dataclasses.replace(lg, ok=ok)
+    raise LazyLimitError(f"the lazy collision loop did not converge in {cfg.lazy_max_rounds} rounds; "
+                         "raise plan.lazy_max_rounds or build the graph with graph.collision=exact")
+
+
+def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, source: str, course: CourseGraph,
+                grid: np.ndarray, dims: tuple[int, ...], steps: np.ndarray, world) -> tuple:
+    """(CourseMotion or None, CourseReport or None, Stats) for one course."""
+    limits = motion_limits(cell, cfg)
+    stats = Stats(stages=[])
+    lg = layered(cell, cfg, course.frames, course.q_R, course.status, grid, dims, steps, shared=True)
+    lg, res = _solve(lg, course.status == Status.UNCHECKED, limits, cfg, cell, world, stats)
+    stats.stages.append({"step_deg": float(np.degrees(steps.min())), "nodes": int(lg.ok.size),
+                         "admissible": int(lg.ok.sum()), "total_s": float(res.total)})
+    if not res.feasible:
+        return None, _dead(course, res), stats
+    gcfg = graph_config(gsection, cell, source)
+    for r in cfg.refine:
+        q_P = _positioner_path(cell, lg, res, limits)
+        offsets = np.arange(-np.floor(r.band / r.step + 1e-9), np.floor(r.band / r.step + 1e-9) + 1) * r.step
+        band_dims = (len(offsets),) * len(dims)
+        mesh = np.stack([g.ravel() for g in np.meshgrid(*([offsets] * len(dims)), indexing="ij")], axis=1)
+        band = q_P[:, None, :] + mesh[None]
+        nodes = evaluate(cell, gcfg, course.frames, band, world if gcfg.collision == "exact" else None)
+        status = nodes.status.copy()
+        lim = cell.positioner.limits
+        outside = ~np.all((band >= lim.lower) & (band <= lim.upper), axis=2)
+        status[outside] = Status.JOINT_LIMIT
+        lg2 = layered(cell, cfg, course.frames, nodes.q_R, status, band, band_dims,
+                      np.full(len(dims), r.step), shared=False)
+        lg2, res2 = _solve(lg2, status == Status.UNCHECKED, limits, cfg, cell, world, stats)
+        stats.stages.append({"step_deg": float(np.degrees(r.step)), "band_deg": float(np.degrees(r.band)),
+                             "nodes": int(lg2.ok.size), "admissible": int(lg2.ok.sum()),
+                             "total_s": float(res2.total)})
+        if res2.feasible and res2.total <= res.total + 1e-12:
+            lg, res = lg2, res2
+    q, problem = unwrap_path(cell, lg.q[np.arange(len(res.node)), res.node, res.branch], limits.angular)
+    if problem is not None:
+        return None, CourseReport(course.course_id, 0, f"joint winding: {problem}"), stats
+    t = np.concatenate([[0.0], np.cumsum(res.dt)])
+    motion = CourseMotion(t, q, int(res.branch), res.node.astype(np.int64), bottlenecks(q, res.dt, limits, lg.t_min))
+    return motion, None, stats
+
+
+class LazyLimitError(Exception):
+    """The lazy collision loop ran out of rounds (raised as an InfeasibleError by the caller)."""
+
+
+def _positioner_path(cell: Cell, lg: LayeredGraph, res: PlanResult, limits: MotionLimits) -> np.ndarray:
+    """Unwrapped positioner values (n, nP) of a planned node sequence."""
+    layers = np.arange(lg.q.shape[0])
+    q, _ = unwrap_path(cell, lg.q[layers, res.node, res.branch], limits.angular)
+    return q[:, len(cell.robot.limits.names):]
+
+
+def _dead(course: CourseGraph, res: PlanResult) -> CourseReport:
+    binding = max(res.binding, key=res.binding.get) if res.binding else "no admissible node"
+    return CourseReport(course.course_id, int(res.dead_layer), binding)
+
+
+def grid_steps(grid: np.ndarray, dims: tuple[int, ...]) -> np.ndarray:
+    """Lattice step (nP,) rad of each positioner axis of a shared grid (m, nP)."""
+    g = grid.reshape(tuple(dims) + (len(dims),))
+    steps = []
+    for a in range(len(dims)):
+        values = np.moveaxis(g[..., a], a, 0).reshape(dims[a], -1)[:, 0]
+        steps.append(values[1] - values[0] if len(values) > 1 else 2 * np.pi)
+    return np.array(steps)
+
+
+def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dict, source: str,
+               world=None, progress=None) -> tuple[TrajectoryArtefact, list[CourseReport], dict]:
+    """Plan every course of the graph. Returns the trajectory artefact (knots of all planned
+    courses, one after the other with ``course_gap_s`` between them; None if none is planned),
+    the courses without a plan, and the run's figures (wall time is kept out of the artefact)."""
+    cfg = plan_config(section, source)
+    gsection = graph.envelope.config["graph"]
+    dims = tuple(int(v) for v in graph.grid_shape)
+    steps = grid_steps(graph.grid, dims)
+    needs_world = bool(cfg.refine) or any((c.status == Status.UNCHECKED).any() for c in graph.courses)
+    if world is None and needs_world:
+        from fpcell.cell.collision import CollisionWorld
+        world = CollisionWorld(cell)
+    motions, reports, course_summaries = [], [], []
+    t0 = time.perf_counter()
+    for c, course in enumerate(graph.courses):
+        if progress:
+            progress(f"{course.course_id} ({c + 1}/{len(graph.courses)})")
+        try:
+            motion, report, stats = plan_course(cell, cfg, gsection, source, course, graph.grid, dims, steps, world)
+        except LazyLimitError as e:
+            motion, report, stats = None, CourseReport(course.course_id, 0, str(e)), Stats(stages=[])
+        if report is not None:
+            reports.append(report)
+            continue
+        motions.append((c, course, motion))
+        names = cell.joint_names + ("lay-down",)
+        share = np.bincount(motion.bottleneck, minlength=len(names)) / max(len(motion.bottleneck), 1)
+        course_summaries.append({
+            "id": course.course_id, "points": int(len(motion.t)), "time_s": round(float(motion.t[-1]), 6),
+            "branch": motion.branch, "stages": [{k: round(v, 6) if isinstance(v, float) else v
+                                                 for k, v in s.items()} for s in stats.stages],
+            "lazy_rounds": stats.lazy_rounds, "lazy_checked": stats.lazy_checked,
+            "bottleneck_share": {n: round(float(v), 4) for n, v in zip(names, share) if v > 0},
+        })
+    wall = time.perf_counter() - t0
+    summary = {"algorithm": cfg.algorithm.value, "courses": course_summaries,
+               "planned": len(motions), "unplanned": len(reports),
+               "total_time_s": round(float(sum(m.t[-1] for _, _, m in motions)), 6)}
+    inputs = {"graph": graph_digest, "cell": cell.digest, "config": digest_json({"plan": section})}
+    envelope = Envelope.new(KIND, SCHEMA, inputs, {"plan": section, "graph": gsection}, summary)
+    art = _artefact(envelope, cell, motions, cfg) if motions else None
+    return art, reports, {"wall_s": wall}
+
+
+def _artefact(envelope: Envelope, cell: Cell, motions, cfg: PlanConfig) -> TrajectoryArtefact:
+    """Knots of all planned courses in one series: per knot the course, task index, branch, node."""
+    t, q, course, task, branch, node, neck = [], [], [], [], [], [], []
+    offset = 0.0
+    for k, (_, c, m) in enumerate(motions):
+        t.append(offset + m.t)
+        offset += m.t[-1] + cfg.course_gap
+        q.append(m.q)
+        course.append(np.full(len(m.t), k, np.int32))
+        task.append(c.path_index.astype(np.int32))
+        branch.append(np.full(len(m.t), m.branch, np.int32))
+        node.append(m.node)
+        neck.append(np.concatenate([[-1], m.bottleneck]).astype(np.int32))
+    J = len(cell.joint_names)
+    cat = (lambda xs, shape: np.concatenate(xs) if xs else np.zeros(shape))
+    knots = JointSeries(cat(t, (0,)), cat(q, (0, J)), None, None)
+    return TrajectoryArtefact(
+        envelope, cell.joint_names, tuple(c.course_id for _, c, _ in motions), knots,
+        cat(course, (0,)).astype(np.int32), cat(task, (0,)).astype(np.int32), None,
+        {"branch": cat(branch, (0,)).astype(np.int32), "node": cat(node, (0,)).astype(np.int64),
+         "bottleneck": cat(neck, (0,)).astype(np.int32)})
