@@ -89,6 +89,13 @@ def test_plate_trace_through_vertices_goes_on(start, d):
     assert on_plate_boundary(curve.points[-1]) and curve.length > 0.2
 
 
+def test_plate_trace_heading_off_a_boundary_vertex_is_a_single_point():
+    surface = plate()
+    face, p = locate(surface, [0.0, 0.0, 0.0])
+    curve = tracer(surface).trace(face, p, [-1.0, -1.0, 0.0], 1.0)
+    assert len(curve.points) == 1 and np.allclose(curve.points[0], 0.0)
+
+
 @FEW
 @given(alpha=st.floats(np.radians(10), np.radians(75)), phase=st.floats(0, 2 * np.pi))
 def test_cylinder_geodesic_is_a_helix(alpha, phase):
@@ -123,10 +130,8 @@ def test_sphere_geodesic_is_a_great_circle(sphere, p, heading):
     e1 /= np.linalg.norm(e1)
     d = np.cos(heading) * e1 + np.sin(heading) * np.cross(p / 0.5, e1)
     face, start = locate(sphere, p)
-    n = sphere.mesh.face_normals[face]
-    d = d - (d @ n) * n                                       # the direction the tracer uses
     curve = tracer(sphere).trace(face, start, d, np.pi)       # once around (2πr)
-    plane = np.cross(start, d) / np.linalg.norm(np.cross(start, d))
+    plane = np.cross(p, d) / np.linalg.norm(np.cross(p, d))
     off = np.abs(curve.points @ plane)
     assert off.max() <= 1e-3
     assert np.abs(np.linalg.norm(curve.points, axis=1) - 0.5).max() <= 2e-4

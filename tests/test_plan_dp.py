@@ -2,8 +2,8 @@
 
 References: every edge is judged pair by pair from the LayeredGraph rules; ``velocity`` and
 ``exact`` are checked by enumerating every path; ``paper`` by a loop-by-loop transcription of
-seed 000 Algorithm 2 (ties: the lowest predecessor index j wins, the final node is the lowest
-branch, then the lowest index). Random graphs use dyadic joint values and power-of-two velocities
+seed 000 Algorithm 2 (ties: the predecessor of the smallest lattice move wins, the final node is
+the lowest branch, then the lowest index). Random graphs use dyadic joint values and power-of-two velocities
 so that both sides compute the same floating-point edge times.
 """
 
@@ -28,15 +28,25 @@ def ref_angle(d):
     return r - 2 * math.pi if r > math.pi else r
 
 
-def ref_in_window(g, i, j, k):
+def ref_move(g, i, j, k):
+    """The lattice move j → k if it is inside layer i's window, else None: per axis the offset
+    d ≡ k_a − j_a (mod m_a on a wrapping axis) in [lo, hi] of least |d| (then negative first)."""
     jm, km = np.unravel_index(j, g.dims), np.unravel_index(k, g.dims)
+    move = []
     for a, m in enumerate(g.dims):
-        lo, hi = g.window_lo[i, a], g.window_hi[i, a]
         delta = int(km[a]) - int(jm[a])
-        shifts = range(-3, 4) if g.wrap[a] else (0,)
-        if not any(lo <= delta + s * m <= hi for s in shifts):
-            return False
-    return True
+        reps = [delta + s * m for s in (range(-3, 4) if g.wrap[a] else (0,))]
+        reps = [d for d in reps if g.window_lo[i, a] <= d <= g.window_hi[i, a]]
+        if not reps:
+            return None
+        move.append(min(reps, key=lambda d: (abs(d), d)))
+    return move
+
+
+def ref_rank(g, i, j, k):
+    """Tie order of predecessor j of k: smallest move first (Σ|d|, then axis by axis |d|, d)."""
+    move = ref_move(g, i, j, k)
+    return (sum(abs(d) for d in move),) + tuple((abs(d), d) for d in move)
 
 
 def ref_edges(g, lim):
@@ -54,7 +64,7 @@ def ref_edges(g, lim):
             t = max(max(abs(x) / lim.velocity[c] for c, x in enumerate(d)), g.t_min[i])
             if not g.ok[i, k, b]:
                 ri[j, k, b] = "inadmissible"
-            elif not ref_in_window(g, i, j, k):
+            elif ref_move(g, i, j, k) is None:
                 ri[j, k, b] = "window"
             elif any(abs(x) > lim.max_step[c] for c, x in enumerate(d)):
                 ri[j, k, b] = "step"
@@ -124,7 +134,8 @@ def brute(g, lim, edges, accel):
 
 def ref_paper(g, lim, edges):
     """Seed 000 Algorithm 2 loop by loop, per branch: D(k, i) = min_j D(j, i−1) + dist, the
-    acceleration test from the third layer on with L(P(j, i−1), i−2). Returns (D_min, k0 path,
+    acceleration test from the third layer on with L(P(j, i−1), i−2); argmin ties to the smallest
+    lattice move. Returns (D_min, k0 path,
     branch, dead layer, reached (M, B) at dead − 1)."""
     time, dq, _ = edges
     n, M, B, J = g.shape
@@ -150,7 +161,8 @@ def ref_paper(g, lim, edges):
                         r.append(INF)
                 m = min(r)
                 Di.append(m)
-                Pi.append(r.index(m) if m < INF else None)
+                Pi.append(min((j for j in range(M) if r[j] == m), key=lambda j: ref_rank(g, i, j, k))
+                          if m < INF else None)
             D.append(Di)
             P.append(Pi)
         tables.append((D, P))

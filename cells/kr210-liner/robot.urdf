@@ -29,8 +29,8 @@
   </joint>
   <!-- upper arm, axis 2 to axis 3 along x (1.15 m) -->
   <link name="link_2">
-    <collision name="upper_arm"><origin xyz="0.575 0 0"/><geometry><box size="1.35 0.35 0.35"/></geometry></collision>
-    <visual name="upper_arm"><origin xyz="0.575 0 0"/><geometry><box size="1.35 0.35 0.35"/></geometry></visual>
+    <collision name="upper_arm"><origin xyz="0.625 0 0"/><geometry><box size="1.25 0.35 0.35"/></geometry></collision>
+    <visual name="upper_arm"><origin xyz="0.625 0 0"/><geometry><box size="1.25 0.35 0.35"/></geometry></visual>
   </link>
   <joint name="joint_a3" type="revolute">
     <parent link="link_2"/>

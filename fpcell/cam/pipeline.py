@@ -34,12 +34,20 @@ def generate_courses(surface: Surface, ply: PlyConfig, cfg: PathConfig) -> list[
     return revolution.hoop_courses(surface, ply, cfg.width)
 
 
-def nominal_direction(surface: Surface, ply: PlyConfig, frames: np.ndarray) -> np.ndarray | None:
-    """Intended fiber direction per point (n, 3) or (3,), for the angle-deviation figure; None
-    where the method does not fix one (helix and hoop follow geodesics by design)."""
-    if ply.method in ("plane", "offset", "geodesic"):
-        return ply.rosette.direction(ply.angle)
-    return None
+def revolution_deviation(rev, ply: PlyConfig, width: float, frames: np.ndarray) -> np.ndarray:
+    """Helix and hoop: deviation (n,) rad of the fiber from the winding angle to the axis of the
+    surface of revolution ``rev`` on its cylindrical section (the sign of the pass, out or back,
+    is free); 0 on the domes, where the course turns around along a geodesic by design."""
+    alpha = abs(ply.angle) if ply.method == "helix" else np.arctan2(2 * np.pi * rev.radius, width)
+    x, z = frames[:, :3, 0], frames[:, :3, 2]
+    a = rev.direction - (z @ rev.direction)[:, None] * z  # the meridian in the tangent plane
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    angle = np.arctan2(np.einsum("ij,ij->i", np.cross(a, x), z), np.einsum("ij,ij->i", a, x))
+    folded = np.abs(np.angle(np.exp(1j * angle)))       # 0..π from the meridian, either sense
+    folded = np.minimum(folded, np.pi - folded)         # the pass direction is free
+    dev = folded - alpha
+    zc = rev.axial(frames[:, :3, 3])
+    return np.where((zc >= rev.cylinder[0]) & (zc <= rev.cylinder[1]), dev, 0.0)
 
 
 def build_path(mesh_file: str | Path, scale: float, section: dict, source: str,
@@ -69,12 +77,19 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str,
                               "courses miss the lay-up region or are all shorter than min_course_length_mm); "
                               "check the rosette, angle and path.region")
         ply_frames = []
+        if ply.method in ("helix", "hoop"):
+            from fpcell.cam.revolution import revolution
+            rev = revolution(surface, ply)
         for k, curve in enumerate(curves):
             if cfg.direction == "alternate" and k % 2 == 1:
                 curve = curve.reversed()
             points, closed = resample(surface, curve, cfg.spacing, cfg.chord_tolerance)
             frames = task_frames(surface, points, closed)
-            curv = course_curvature(frames, closed, nominal_direction(surface, ply, frames))
+            if ply.method in ("helix", "hoop"):
+                curv = course_curvature(frames, closed, None)
+                curv = dataclasses.replace(curv, angle_deviation=revolution_deviation(rev, ply, cfg.width, frames))
+            else:
+                curv = course_curvature(frames, closed, ply.rosette.direction(ply.angle))
             cid = f"{ply.name}/{k:03d}"
             radius = 1.0 / max(np.abs(curv.geodesic).max(), 1e-12)
             if radius < cfg.min_steering_radius:

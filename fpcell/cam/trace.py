@@ -142,14 +142,13 @@ class Tracer:
                 ahead = -1 if left is None else left[0]
             else:
                 a, b = cn[h], cn[nxt[h]]
-                n_q = _unit(((1.0 - s) * a[0] + s * b[0], (1.0 - s) * a[1] + s * b[1], (1.0 - s) * a[2] + s * b[2]))
+                n_q = _blend(a, b, s)
                 d_s = _turn(d_s, n_p, n_q)
                 n_p = n_q
                 g = twin[h]
                 ahead = -1 if g < 0 else g // 3
                 if ahead >= 0 and (cn[g] != b or cn[nxt[g]] != a):    # a crease: the normal jumps
-                    a, b = cn[nxt[g]], cn[g]
-                    n_q = _unit(((1.0 - s) * a[0] + s * b[0], (1.0 - s) * a[1] + s * b[1], (1.0 - s) * a[2] + s * b[2]))
+                    n_q = _blend(cn[nxt[g]], cn[g], s)
                     d_s = _turn(d_s, n_p, n_q)
                     n_p = n_q
             remaining = max(remaining - t, 0.0)
@@ -185,7 +184,7 @@ class Tracer:
         done = (len(points) - 1) * CHUNK
         points.append(self._crossings(crossed[done:], params[done:]))
         if end is not None:
-            points.append((self._origin[f] + end[0] * np.asarray(self._ex[f]) + end[1] * np.asarray(self._ey[f]))[None])
+            points.append(self._point(f, *end)[None])
             faces.append(f)
         pts = np.concatenate(points)
         if stop is not None:
@@ -207,8 +206,8 @@ class Tracer:
         d_s, n_p = tuple((d_s / np.linalg.norm(d_s)).tolist()), tuple(normal.tolist())
         corner = self._corner_at(face, qx, qy)
         if corner < 0:
-            start = self._origin[face] + qx * np.asarray(self._ex[face]) + qy * np.asarray(self._ey[face])
-            return (start, face, qx, qy, (0, 1, 2)) + self._in_plane(face, d_s, n_p) + (d_s, n_p)
+            dx, dy = self._in_plane(face, d_s, n_p)
+            return self._point(face, qx, qy), face, qx, qy, (0, 1, 2), dx, dy, d_s, n_p
         left = self._from_vertex(3 * face + corner, d_s, n_p)
         if left is None:
             return None
@@ -265,6 +264,10 @@ class Tracer:
                 return k
         return -1
 
+    def _point(self, face: int, qx: float, qy: float) -> np.ndarray:
+        """3-D point (3,) at 2-D coordinates in the triangle's frame."""
+        return self._origin[face] + qx * np.asarray(self._ex[face]) + qy * np.asarray(self._ey[face])
+
     def _crossings(self, half_edges: list[int], params: list[float]) -> np.ndarray:
         """3-D points (n, 3) at parameters along half-edges."""
         v = self.surface.mesh.vertices
@@ -303,7 +306,9 @@ def _turn(v: Vec, a: Vec, b: Vec) -> Vec:
     return (v[0] - k * w[0] + m * b[0], v[1] - k * w[1] + m * b[1], v[2] - k * w[2] + m * b[2])
 
 
-def _unit(v: Vec) -> Vec:
+def _blend(a: Vec, b: Vec, s: float) -> Vec:
+    """Unit vector along (1 - s)·a + s·b."""
+    v = ((1.0 - s) * a[0] + s * b[0], (1.0 - s) * a[1] + s * b[1], (1.0 - s) * a[2] + s * b[2])
     n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     return (v[0] / n, v[1] / n, v[2] / n)
 

@@ -148,16 +148,19 @@ class CollisionWorld:
 
         By default the head-vs-part pairs (``check_head_vs_part``, once per task point) and the
         positioner-only pairs (``check_positioner``, once per positioner sample) are left out;
-        with both flags set the verdicts and pairs equal ``check_exact``.
+        with both flags set the verdicts and pairs equal ``check_exact``. Combining the three
+        results in priority order — positioner, head-part, then this — gives the same pairs.
         """
-        groups = {2, 3, 4, 5} | ({1} if include_head_part else set()) | ({0} if include_positioner else set())
+        groups = {"robot-environment", "robot-positioner", "robot-part", "robot-self"}
+        groups |= {"head-part"} if include_head_part else set()
+        groups |= {"positioner"} if include_positioner else set()
         q_R, q_P = self._joints(q_R, q_P)
         return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), groups, True)
 
     def check_exact(self, q_R, q_P) -> CollisionResult:
         """Brute-force reference: every pair of every configuration through fcl, no filter."""
         q_R, q_P = self._joints(q_R, q_P)
-        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), set(range(len(GROUPS))), False)
+        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), set(GROUPS), False)
 
     def check_head_vs_part(self, T_part_flange, exact: bool = False) -> CollisionResult:
         """Head body vs part for flange poses T_part_flange (n, 4, 4) in the part frame — the
@@ -175,7 +178,7 @@ class CollisionWorld:
             R[:, self._part], t[:, self._part] = self._T_part_box[:3, :3], self._T_part_box[:3, 3]
             return R, t
 
-        return self._run(poses, len(T), {1}, not exact)
+        return self._run(poses, len(T), {"head-part"}, not exact)
 
     def check_positioner(self, q_P, exact: bool = False) -> CollisionResult:
         """The positioner-only pairs (moving positioner, fixtures and part vs the environment,
@@ -183,7 +186,7 @@ class CollisionWorld:
         evaluated once (``exact``: fcl on every pair, no filter)."""
         q_P = self._axes(q_P)
         values, index = np.unique(q_P, axis=0, return_inverse=True)  # callers often repeat samples
-        res = self._run(lambda s: self._poses(None, values[s]), len(values), {0}, not exact)
+        res = self._run(lambda s: self._poses(None, values[s]), len(values), {"positioner"}, not exact)
         index = index.reshape(-1)
         return CollisionResult(res.collides[index], res.pair[index], res.pair_names, res.fcl_tests[index])
 
@@ -350,10 +353,11 @@ class CollisionWorld:
         t[:, m] = (F[..., :3, :3] @ self._t_cb[m, :, None])[..., 0] + F[..., :3, 3]
         return R, t
 
-    def _run(self, poses, n: int, groups: set[int], filtered: bool) -> CollisionResult:
+    def _run(self, poses, n: int, groups: set[str], filtered: bool) -> CollisionResult:
         """Evaluate the pairs of ``groups`` for n nodes in chunks; ``poses(slice)`` gives a chunk's
-        (R, t) as from ``_poses``."""
-        pairs = np.flatnonzero(np.isin(self._group, sorted(groups)) & (self._can_meet | (not filtered)))
+        (R, t) as from ``_poses``. Filtered runs skip the pairs out of each other's reach."""
+        wanted = np.isin(self._group, [GROUPS.index(g) for g in groups])
+        pairs = np.flatnonzero(wanted & (self._can_meet | (not filtered)))
         pair = np.full(n, -1, dtype=np.int16)
         tests = np.zeros(n, dtype=np.int32)
         for start in range(0, n, CHUNK):

@@ -11,6 +11,9 @@ T_rbase_flange = T_world_rbase⁻¹ · T_world_pbase · FK_P(q_P) · T_pflange_p
 Rx(π) · T_flange_tcp⁻¹.
 """
 
+import time
+from collections import defaultdict
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,39 +65,59 @@ def flange_targets(cell: Cell, frames: np.ndarray, grid: np.ndarray) -> np.ndarr
     return np.einsum("ikab,ibc->ikac", T_part, part_flange_poses(cell, frames))
 
 
-def evaluate(cell: Cell, cfg: GraphConfig, frames: np.ndarray, grid: np.ndarray, world=None) -> Nodes:
+@contextmanager
+def _phase(timings: dict | None, name: str):
+    """Add the wall time of a block to ``timings[name]`` (s), if timings are being kept."""
+    t0 = time.perf_counter()
+    yield
+    if timings is not None:
+        timings[name] += time.perf_counter() - t0
+
+
+def new_timings() -> dict:
+    """A timings accumulator for ``evaluate``: phase name → seconds."""
+    return defaultdict(float)
+
+
+def evaluate(cell: Cell, cfg: GraphConfig, frames: np.ndarray, grid: np.ndarray, world=None,
+             timings: dict | None = None) -> Nodes:
     """Evaluate every node of the task points ``frames`` (n, 4, 4) over the positioner samples
     ``grid``, shared (m, nP) or per task point (n, m, nP) — fp-plan's stage II uses a band
     around its stage-I solution.
 
     ``world`` is the cell's CollisionWorld (built by the caller once); None with
-    ``cfg.collision == "lazy"`` leaves admissible nodes UNCHECKED.
+    ``cfg.collision == "lazy"`` leaves admissible nodes UNCHECKED. ``timings`` (from
+    ``new_timings``) collects seconds per phase: ik, limits, singularity, collision.
     """
     n, m = len(frames), grid.shape[-2]
     robot = cell.robot
-    T = flange_targets(cell, frames, grid).reshape(n * m, 4, 4)
-    q = robot.ik(T)  # (n·m, B, J)
-    B, J = q.shape[1], q.shape[2]
-    status = np.full((n * m, B), Status.OK, dtype=np.uint8)
-    no_ik = np.isnan(q).any(axis=2)
-    if robot.kinematics_type == "planar2r":
-        no_ik |= (np.abs(T[:, 2, 3]) > PLANAR_PLANE_TOL)[:, None]
-    status[no_ik] = Status.NO_IK
-    turns = turn_mask(q, robot.limits.lower, robot.limits.upper)
-    status[(status == Status.OK) & (turns == 0)] = Status.JOINT_LIMIT
-    open_ = status == Status.OK
-    flat = q[open_]
-    if robot.kinematics_type == "opw":
-        s = opw_measures(robot.kinematics, flat)
-        singular = (s.wrist < cfg.wrist_min) | (s.elbow < cfg.elbow_min) | (s.shoulder < cfg.shoulder_min)
-    else:
-        singular = planar2r_measure(flat) < cfg.planar_min
-    status.reshape(-1)[np.flatnonzero(open_)[singular]] = Status.SINGULAR
+    with _phase(timings, "ik"):
+        T = flange_targets(cell, frames, grid).reshape(n * m, 4, 4)
+        q = robot.ik(T)  # (n·m, B, J)
+        B, J = q.shape[1], q.shape[2]
+        status = np.full((n * m, B), Status.OK, dtype=np.uint8)
+        no_ik = np.isnan(q).any(axis=2)
+        if robot.kinematics_type == "planar2r":
+            no_ik |= (np.abs(T[:, 2, 3]) > PLANAR_PLANE_TOL)[:, None]
+        status[no_ik] = Status.NO_IK
+    with _phase(timings, "limits"):
+        turns = turn_mask(q, robot.limits.lower, robot.limits.upper)
+        status[(status == Status.OK) & (turns == 0)] = Status.JOINT_LIMIT
+    with _phase(timings, "singularity"):
+        open_ = status == Status.OK
+        flat = q[open_]
+        if robot.kinematics_type == "opw":
+            s = opw_measures(robot.kinematics, flat)
+            singular = (s.wrist < cfg.wrist_min) | (s.elbow < cfg.elbow_min) | (s.shoulder < cfg.shoulder_min)
+        else:
+            singular = planar2r_measure(flat) < cfg.planar_min
+        status.reshape(-1)[np.flatnonzero(open_)[singular]] = Status.SINGULAR
     pair = np.full((n * m, B), -1, dtype=np.int16)
-    if cfg.collision == "lazy" or world is None:
-        status[status == Status.OK] = Status.UNCHECKED
-    else:
-        _collisions(world, cell, frames, grid, q, status, pair)
+    with _phase(timings, "collision"):
+        if cfg.collision == "lazy" or world is None:
+            status[status == Status.OK] = Status.UNCHECKED
+        else:
+            _collisions(world, cell, frames, grid, q, status, pair)
     return Nodes(q.reshape(n, m, B, J), status.reshape(n, m, B), turns.reshape(n, m, B), pair.reshape(n, m, B))
 
 

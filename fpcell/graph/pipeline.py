@@ -1,6 +1,7 @@
 """fp-graph as a library call: path artefact + cell + graph config → graph artefact + report."""
 
 import fnmatch
+import multiprocessing
 import time
 from dataclasses import dataclass
 
@@ -11,7 +12,7 @@ from fpcell.cell.model import Cell
 from fpcell.core.digest import digest_json
 from fpcell.core.errors import ConfigError
 from fpcell.graph.artefact import KIND, SCHEMA, CourseGraph, GraphArtefact
-from fpcell.graph.build import evaluate
+from fpcell.graph.build import Nodes, evaluate
 from fpcell.graph.config import GraphConfig, graph_config
 from fpcell.graph.status import ADMISSIBLE, STATUS_NAMES, Status
 from fpcell.io import Envelope
@@ -43,25 +44,47 @@ def select_courses(path: PathArtefact, patterns: tuple[str, ...], source: str) -
     return sorted(chosen)
 
 
+_WORKER: tuple = ()  # (cell, cfg, grid, world) inherited by forked workers
+
+
+def _evaluate_chunk(frames: np.ndarray) -> Nodes:
+    cell, cfg, grid, world = _WORKER
+    return evaluate(cell, cfg, frames, grid, world)
+
+
 def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict, source: str,
-                world=None, progress=None) -> tuple[GraphArtefact, list[Infeasible], dict]:
+                world=None, progress=None, timings: dict | None = None,
+                jobs: int = 1) -> tuple[GraphArtefact, list[Infeasible], dict]:
     """Evaluate every node of the selected courses. Returns the artefact, the infeasible task
-    points, and timings (s) per phase."""
+    points, and the run's figures. ``jobs`` > 1 evaluates chunks of task points in forked worker
+    processes (the same chunks, so the same result as ``jobs`` = 1); ``timings`` collects seconds
+    per phase in the serial case."""
+    global _WORKER
     cfg: GraphConfig = graph_config(section, cell, source)
     if cfg.collision == "exact" and world is None:
         from fpcell.cell.collision import CollisionWorld
         world = CollisionWorld(cell)
     grid = cfg.grid
     chunk = max(1, CHUNK_NODES // (len(grid) * 8))
+    if jobs > 1:
+        chunk = max(1, min(chunk, 2000 // (4 * jobs)))  # enough chunks to keep every worker busy
     courses, infeasible = [], []
     t0 = time.perf_counter()
+    pool = None
+    if jobs > 1:
+        _WORKER = (cell, cfg, grid, world)
+        pool = multiprocessing.get_context("fork").Pool(jobs)
     for c in select_courses(path, cfg.courses, source):
         rows = np.arange(path.course_start[c], path.course_start[c + 1])
-        parts = []
-        for start in range(0, len(rows), chunk):
-            parts.append(evaluate(cell, cfg, path.frames[rows[start:start + chunk]], grid, world))
-            if progress:
-                progress(f"{path.course_id[c]}: {min(start + chunk, len(rows))}/{len(rows)} task points")
+        batches = [path.frames[rows[s:s + chunk]] for s in range(0, len(rows), chunk)]
+        if pool is not None:
+            parts = pool.map(_evaluate_chunk, batches)
+        else:
+            parts = []
+            for b, frames in enumerate(batches):
+                parts.append(evaluate(cell, cfg, frames, grid, world, timings))
+                if progress:
+                    progress(f"{path.course_id[c]}: {min((b + 1) * chunk, len(rows))}/{len(rows)} task points")
         q_R = np.concatenate([p.q_R for p in parts]).astype(np.float32)
         status = np.concatenate([p.status for p in parts])
         counts = np.stack([(status == s).sum(axis=(1, 2)) for s in Status], axis=1).astype(np.int32)
@@ -72,6 +95,10 @@ def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict,
         for i in np.flatnonzero(admissible == 0):
             reason = STATUS_NAMES[int(np.argmax(counts[i, 1:])) + 1]
             infeasible.append(Infeasible(cid, int(i), reason))
+    if pool is not None:
+        pool.close()
+        pool.join()
+        _WORKER = ()
     elapsed = time.perf_counter() - t0
     pair_names = tuple(world.pair_names) if world is not None else ()
     summary = _summary(courses, infeasible, cfg, grid, cell.reference)

@@ -1,7 +1,7 @@
 """Dynamic-programming kernels over a layered graph (seed 000 §4.2.1, eqs. (15)–(19), Algorithm 2).
 
-D(k, i) = min_j D(j, i − 1) + Δt(j → k)  (19), with edge time (15) and the process bounds, over
-the window offsets of each layer. Three variants (``Algorithm``):
+D(k, i) = min_j D(j, i − 1) + Δt(j → k)  (19), edge time (15) with the process bounds, over the
+window offsets of each layer. Three variants (``Algorithm``):
 
 - ``velocity``: no acceleration test; free start node in layer 0 and free end node in layer n − 1.
 - ``paper``: Algorithm 2 as the seed gives it — from layer 2 on (the text's third column) a
@@ -9,17 +9,22 @@ the window offsets of each layer. Three variants (``Algorithm``):
   STORED best predecessor of j and Δt into j its stored edge time (greedy: a predecessor that
   loses at j is never reconsidered, so a feasible or cheaper path can be missed).
 - ``exact``: test (17) on every consecutive triple. The DP state is the pair (j, k) of
-  consecutive nodes, windowed like the edges; a state's predecessors (h, j) are scanned in
-  ascending cost, the first that passes (17) is the optimum. Time and memory ∝ n·M·W·B
+  consecutive nodes, windowed like the edges; a state's predecessor pairs (h, j) are scanned in
+  ascending cost and the first that passes (17) is the optimum. Time and memory ∝ n·M·W·B
   (·log W for the sort, ·W at worst for the scan), W = window size.
 
 Acceleration test (17), for every joint c, edge times t1 (into the middle node) and t2 (out):
 |2 / (t1 + t2) · (Δq2_c / t2 − Δq1_c / t1)| ≤ acceleration_c.
 
-Ties: a predecessor of lower lattice index j wins (paper, velocity); the final node is the
-lowest branch, then the lowest lattice index (all); for ``exact`` equal-cost predecessor pairs
-are taken in window order. Kernels are serial numba functions (cache=True); edge times multiply
-by 1/velocity (bit-identical to ``path_times``).
+Ties: among equal-cost predecessors the smallest lattice move wins — window order: Σ_a |d_a|,
+then axis by axis |d_a|, then d_a (negative first), d_a = k_a − j_a the offset of least |d_a|
+inside the window (on a wrapping axis); the final node is the lowest branch, then the lowest
+lattice index (for ``exact`` then the first predecessor in window order).
+
+Kernels: serial numba (cache=True). Per layer, the previous layer is copied into arrays padded by
+the largest window offset (wrapped copies on a wrapping axis, unreachable cost elsewhere) so that
+every window offset reads a contiguous row and the joint loops vectorise; edge times multiply by
+1/velocity and wrap angles as ``wrap_diff`` does, so ``path_times`` repeats them bit for bit.
 """
 
 import itertools
@@ -28,90 +33,153 @@ import math
 import numpy as np
 from numba import njit
 
-from fpcell.kinematics.branches import wrap as wrap_angle
 from fpcell.plan.layered import BINDING_REASONS, Algorithm, LayeredGraph, MotionLimits, PlanResult
 
 PI = math.pi
 TWO_PI = 2.0 * math.pi
+INV_TWO_PI = 1.0 / TWO_PI
+
+
+def wrap_diff(d: np.ndarray) -> np.ndarray:
+    """Angle differences wrapped to (−π, π] (to one rounding step at the ends), as the kernels do."""
+    return d - TWO_PI * np.ceil((d - PI) * INV_TWO_PI)
 
 
 def _axis_offsets(lo: int, hi: int, m: int, wraps: bool) -> list[int]:
-    """Distinct lattice offsets of one axis inside [lo, hi], nearest first."""
-    if wraps:
-        d = range(lo, hi + 1) if hi - lo + 1 < m else [r if r <= m // 2 else r - m for r in range(m)]
-    else:
-        d = range(max(lo, 1 - m), min(hi, m - 1) + 1)
-    return sorted(d, key=lambda x: (abs(x), x))
+    """Distinct lattice offsets of one axis inside [lo, hi] in window order (|d|, then d); on a
+    wrapping axis one per residue modulo m, the one of least |d|."""
+    if not wraps:
+        return sorted(range(max(lo, 1 - m), min(hi, m - 1) + 1), key=lambda x: (abs(x), x))
+    ranges = (range(lo, min(hi, lo + m - 1) + 1), range(max(lo, hi - m + 1), hi + 1),
+              range(max(lo, -m), min(hi, m) + 1))
+    seen, out = set(), []
+    for d in sorted(set(itertools.chain(*ranges)), key=lambda x: (abs(x), x)):
+        if d % m not in seen:
+            seen.add(d % m)
+            out.append(d)
+    return out
+
+
+def _lattice(graph: LayeredGraph) -> tuple[np.ndarray, np.ndarray]:
+    """The lattice as two axes (a 1-axis lattice is (1, m1)): dims (2,) int64, wrap (2,) bool."""
+    if len(graph.dims) == 1:
+        return np.array([1, graph.dims[0]], np.int64), np.array([False, graph.wrap[0]])
+    return np.array(graph.dims, np.int64), graph.wrap.copy()
 
 
 def window_offsets(graph: LayeredGraph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The distinct windows of the graph as offset lists.
+    """The distinct windows of the graph as offset lists over the two-axis lattice (``_lattice``).
 
-    Returns off (U, W, nP) int64 lattice offsets k_a − j_a of window u (rows ≥ noff[u] unused;
-    each wrapping axis's offsets distinct modulo m_a, ordered by Σ|offset|), noff (U,) int64 and
-    win (n,) int64, the window of the edges into layer i (win[0] unused).
+    Returns off (U, W, 2) int64 offsets (k1 − j1, k2 − j2) of window u in window order (rows
+    ≥ noff[u] unused), noff (U,) int64 and win (n,) int64, the window of the edges into layer i
+    (win[0] unused).
     """
     n = graph.q.shape[0]
-    nP = len(graph.dims)
-    keys = np.concatenate([graph.window_lo, graph.window_hi], axis=1)[1:]
+    dims, wraps = _lattice(graph)
+    lo, hi = graph.window_lo, graph.window_hi
+    if len(graph.dims) == 1:
+        lo, hi = np.concatenate([np.zeros_like(lo), lo], axis=1), np.concatenate([np.zeros_like(hi), hi], axis=1)
+    keys = np.concatenate([lo, hi], axis=1)[1:]
     uniq, inverse = np.unique(keys, axis=0, return_inverse=True) if n > 1 else (keys, np.zeros(0, int))
     lists = []
     for key in uniq:
-        axes = [_axis_offsets(int(key[a]), int(key[nP + a]), graph.dims[a], bool(graph.wrap[a]))
-                for a in range(nP)]
-        lists.append(sorted(itertools.product(*axes), key=lambda o: sum(abs(x) for x in o)))
+        axes = [_axis_offsets(int(key[a]), int(key[2 + a]), int(dims[a]), bool(wraps[a])) for a in range(2)]
+        rank = {a: {d: r for r, d in enumerate(axes[a])} for a in range(2)}
+        lists.append(sorted(itertools.product(*axes),
+                            key=lambda o: (abs(o[0]) + abs(o[1]), rank[0][o[0]], rank[1][o[1]])))
     W = max([len(x) for x in lists] + [1])
-    off = np.zeros((max(len(lists), 1), W, nP), dtype=np.int64)
+    off = np.zeros((max(len(lists), 1), W, 2), dtype=np.int64)
     for u, x in enumerate(lists):
-        off[u, :len(x)] = np.array(x, dtype=np.int64).reshape(len(x), nP)
+        off[u, :len(x)] = np.array(x, dtype=np.int64).reshape(len(x), 2)
     noff = np.array([len(x) for x in lists] or [0], dtype=np.int64)
     win = np.concatenate([[0], np.ravel(inverse)]).astype(np.int64)
     return off, noff, win
 
 
 @njit(cache=True)
-def fill_pred(off, nw, dims, wrap, pred):
-    """pred (M, ≥ nw) int64: the predecessor j of node k through offset w of off (W, nP), −1 off
-    the lattice (a wrapping axis wraps)."""
-    M = pred.shape[0]
-    nP = dims.shape[0]
-    ka = np.empty(nP, np.int64)
-    for k in range(M):
-        rem = k
-        for a in range(nP - 1, -1, -1):
-            ka[a] = rem % dims[a]
-            rem //= dims[a]
-        for w in range(nw):
-            j = 0
-            for a in range(nP):
-                ja = ka[a] - off[w, a]
-                if wrap[a]:
-                    ja %= dims[a]
-                elif ja < 0 or ja >= dims[a]:
-                    j = -1
-                    break
-                j = j * dims[a] + ja
-            pred[k, w] = j
+def _copy_layers(q, i, keep, dims, wrap, p1, p2, Qc, Pq, Pd):
+    """Copy layer i of q (n, M, B, J) into Qc (B, J, M), layer i − 1 into Pq (B, J, m1 + 2·p1,
+    m2 + 2·p2) and keep (B, M) into Pd (same lattice padding), wrapped on a wrapping axis;
+    padding off the lattice: Pd = inf."""
+    B, J = Pq.shape[0], Pq.shape[1]
+    for k in range(q.shape[1]):
+        for b in range(B):
+            for c in range(J):
+                Qc[b, c, k] = q[i, k, b, c]
+    m1, m2 = dims[0], dims[1]
+    for x1 in range(m1 + 2 * p1):
+        j1 = x1 - p1
+        if wrap[0]:
+            j1 %= m1
+        for x2 in range(m2 + 2 * p2):
+            j2 = x2 - p2
+            if wrap[1]:
+                j2 %= m2
+            inside = 0 <= j1 < m1 and 0 <= j2 < m2
+            j = j1 * m2 + j2
+            for b in range(B):
+                Pd[b, x1, x2] = keep[b, j] if inside else np.inf
+                for c in range(J):
+                    Pq[b, c, x1, x2] = q[i - 1, j, b, c] if inside else 0.0
 
 
 @njit(cache=True)
-def _edge(q, i, j, k, b, inv_v, max_step, angular, t_min, t_max, d):
-    """Edge time (15) of (j, i − 1) → (k, i) on branch b with the process bounds, −1 if the edge
-    is out of max_step or t_max; writes Δq (J,) rad into d."""
+def _row_times(Qc, b, k1, x1, s, dims, Pq, Pd, t_min, t_max, inv_v, max_step, angular, out):
+    """Edge times (15) + padded cost Pd of the predecessors into the lattice row k1 of the layer
+    Qc (B, J, M) through one offset: out (m2,) s (inf: no edge), predecessors at padded row x1,
+    columns s … s + m2 − 1."""
+    m2 = dims[1]
+    base = k1 * m2
+    for k2 in range(m2):
+        out[k2] = t_min
+    for c in range(Qc.shape[1]):
+        iv, ms = inv_v[c], max_step[c]
+        qc = Qc[b, c, base:base + m2]
+        qp = Pq[b, c, x1, s:s + m2]
+        if angular[c]:
+            for k2 in range(m2):
+                x = qc[k2] - qp[k2]
+                a = abs(x - TWO_PI * math.ceil((x - PI) * INV_TWO_PI))
+                t = a * iv
+                o = out[k2]
+                o = t if t > o else o
+                out[k2] = o if a <= ms else np.inf
+        else:
+            for k2 in range(m2):
+                a = abs(qc[k2] - qp[k2])
+                t = a * iv
+                o = out[k2]
+                o = t if t > o else o
+                out[k2] = o if a <= ms else np.inf
+    pd = Pd[b, x1, s:s + m2]
+    for k2 in range(m2):
+        t = out[k2]
+        out[k2] = t + pd[k2] if t <= t_max else np.inf
+
+
+@njit(cache=True)
+def _pred(k, d1, d2, dims, wrap):
+    """Predecessor lattice index of node k through offset (d1, d2) (assumed on the lattice)."""
+    m1, m2 = dims[0], dims[1]
+    j1, j2 = k // m2 - d1, k % m2 - d2
+    if wrap[0]:
+        j1 %= m1
+    if wrap[1]:
+        j2 %= m2
+    return j1 * m2 + j2
+
+
+@njit(cache=True)
+def _delta(q, i, j, k, b, inv_v, angular, t_min, d):
+    """Δq (J,) rad of edge (j, i − 1) → (k, i) into d; returns its time (15) with t_min."""
     t = t_min
     for c in range(q.shape[3]):
         x = q[i, k, b, c] - q[i - 1, j, b, c]
-        if angular[c] and (x > PI or x <= -PI):
-            x -= TWO_PI * math.ceil((x - PI) / TWO_PI)
-        a = abs(x)
-        if not a <= max_step[c]:
-            return -1.0
-        a *= inv_v[c]
-        if a > t:
-            t = a
+        if angular[c]:
+            x -= TWO_PI * math.ceil((x - PI) * INV_TWO_PI)
         d[c] = x
-    if t > t_max:
-        return -1.0
+        a = abs(x) * inv_v[c]
+        t = a if a > t else t
     return t
 
 
@@ -126,79 +194,108 @@ def _accel_ok(d2, t2, v1, t1, acc):
 
 
 @njit(cache=True)
-def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win, test_from):
-    """Node DP (19), acceleration test from layer test_from on against the stored predecessor.
+def _pads(off, noff):
+    """Largest |offset| per axis over all windows."""
+    p1, p2 = 0, 0
+    for u in range(off.shape[0]):
+        for w in range(noff[u]):
+            p1 = max(p1, abs(off[u, w, 0]))
+            p2 = max(p2, abs(off[u, w, 1]))
+    return p1, p2
 
-    Returns P (n, M, B) int32 best predecessor (−1 in layer 0 or unreached), the costs (M, B) s
+
+@njit(cache=True)
+def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win, test_from):
+    """Node DP (19); from layer test_from on, test (17) against the stored predecessor.
+
+    Returns P (n, M, B) int32 best predecessor (−1 in layer 0 or unreached), the costs (B, M) s
     of the last layer reached (inf: unreached) and the dead layer (−1 if none).
     """
     n, M, B, J = q.shape
+    m1, m2 = dims[0], dims[1]
+    W = off.shape[1]
+    p1, p2 = _pads(off, noff)
     P = np.full((n, M, B), -1, np.int32)
-    D = np.full((2, M, B), np.inf)
-    T = np.zeros((2, M, B))
-    V = np.zeros((2, M, B, J))
-    pred = np.empty((M, off.shape[1]), np.int64)
-    best = np.empty(B)
-    bestj = np.empty(B, np.int64)
-    bestt = np.empty(B)
-    bestd = np.empty((B, J))
+    D = np.full((2, B, M), np.inf)
+    T = np.zeros((2, B, M))
+    V = np.zeros((2, B, M, J))
+    Qc = np.empty((B, J, M))
+    Pq = np.empty((B, J, m1 + 2 * p1, m2 + 2 * p2))
+    Pd = np.empty((B, m1 + 2 * p1, m2 + 2 * p2))
+    R = np.empty((B, W, M)) if test_from < n else np.empty((0, 0, 0))
+    best = np.empty((B, M))
+    bw = np.empty((B, M), np.int64)
+    col = np.empty(W)
+    row = np.empty(m2)
     d = np.empty(J)
     reached = False
     for k in range(M):
         for b in range(B):
             if ok[0, k, b]:
-                D[0, k, b] = 0.0
+                D[0, b, k] = 0.0
                 reached = True
     if not reached:
         return P, D[0], 0
-    last = -1
     for i in range(1, n):
-        u = win[i]
-        nw = noff[u]
-        if u != last:
-            fill_pred(off[u], nw, dims, wrap, pred)
-            last = u
         Dp, Dc = D[(i - 1) % 2], D[i % 2]
         Tp, Tc = T[(i - 1) % 2], T[i % 2]
         Vp, Vc = V[(i - 1) % 2], V[i % 2]
-        tmin, tmax = t_min[i], t_max[i]
+        u = win[i]
+        nw = noff[u]
         test = i >= test_from
-        reached = False
-        for k in range(M):
-            for b in range(B):
-                best[b] = np.inf
-                bestj[b] = M
+        _copy_layers(q, i, Dp, dims, wrap, p1, p2, Qc, Pq, Pd)
+        best[:] = np.inf
+        bw[:] = -1
+        for b in range(B):
             for w in range(nw):
-                j = pred[k, w]
-                if j < 0:
+                d1, d2 = off[u, w, 0], off[u, w, 1]
+                for k1 in range(m1):
+                    _row_times(Qc, b, k1, k1 - d1 + p1, p2 - d2, dims, Pq, Pd, t_min[i], t_max[i],
+                               inv_v, max_step, angular, row)
+                    base = k1 * m2
+                    if test_from < n:
+                        for k2 in range(m2):
+                            R[b, w, base + k2] = row[k2]
+                    for k2 in range(m2):
+                        r = row[k2]
+                        if r < best[b, base + k2]:
+                            best[b, base + k2] = r
+                            bw[b, base + k2] = w
+        reached = False
+        for b in range(B):
+            for k in range(M):
+                Dc[b, k] = np.inf
+                w = bw[b, k]
+                if not ok[i, k, b] or w < 0:
                     continue
-                for b in range(B):
-                    dj = Dp[j, b]
-                    if not ok[i, k, b] or dj == np.inf:
-                        continue
-                    lb = dj + tmin
-                    if lb > best[b] or (lb == best[b] and j > bestj[b]):
-                        continue
-                    t = _edge(q, i, j, k, b, inv_v, max_step, angular, tmin, tmax, d)
-                    if t < 0.0:
-                        continue
-                    r = dj + t
-                    if r > best[b] or (r == best[b] and j > bestj[b]):
-                        continue
-                    if test and not _accel_ok(d, t, Vp[j, b], Tp[j, b], acc):
-                        continue
-                    best[b] = r
-                    bestj[b] = j
-                    bestt[b] = t
-                    bestd[b] = d
-            for b in range(B):
-                Dc[k, b] = best[b]
-                if best[b] < np.inf:
-                    reached = True
-                    P[i, k, b] = bestj[b]
-                    Tc[k, b] = bestt[b]
+                j = _pred(k, off[u, w, 0], off[u, w, 1], dims, wrap)
+                r = best[b, k]
+                if test_from < n:
+                    t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
+                    if test and not _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
+                        # the best candidate fails (17): try the others by (cost, window order)
+                        for x in range(nw):
+                            col[x] = R[b, x, k]
+                        o = np.argsort(col[:nw], kind="mergesort")
+                        w = -1
+                        for x in o:
+                            if col[x] == np.inf:
+                                break
+                            if x == bw[b, k]:
+                                continue
+                            j = _pred(k, off[u, x, 0], off[u, x, 1], dims, wrap)
+                            t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
+                            if _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
+                                w, r = x, col[x]
+                                break
+                        if w < 0:
+                            continue
+                    Tc[b, k] = t
                     for c in range(J):
-                        Vc[k, b, c] = bestd[b, c] / bestt[b]
+                        Vc[b, k, c] = d[c] / t
+                Dc[b, k] = r
+                P[i, k, b] = j
+                reached = True
         if not reached:
             return P, Dp, i
     return P, D[(n - 1) % 2], -1
@@ -206,94 +303,123 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
 
 @njit(cache=True)
 def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win):
-    """Pair DP: state (k, b, w) of layer i = edge (pred_i(k, w), i − 1) → (k, i), n ≥ 2.
+    """Pair DP: state (b, w, k) of layer i is the edge (pred(k, w), i − 1) → (k, i); n ≥ 2.
 
-    Returns ptr (n, M, B, W) int32, the window offset of the state's predecessor pair (−1 in
-    layer 1 or unreached), the state costs (M, B, W) s of the last layer reached (all inf when
+    Returns ptr (n, B, W, M) int32, the window offset of the state's predecessor pair (−1 in
+    layer 1 or unreached), the state costs (B, W, M) s of the last layer reached (all inf when
     the dead layer is 0 or 1) and the dead layer (−1 if none).
     """
     n, M, B, J = q.shape
+    m1, m2 = dims[0], dims[1]
     W = off.shape[1]
-    ptr = np.full((n, M, B, W), -1, np.int32)
-    E = np.full((2, M, B, W), np.inf)
-    T = np.zeros((2, M, B, W))
-    V = np.zeros((2, M, B, W, J))
-    order = np.empty((M, B, W), np.int64)
-    nfin = np.zeros((M, B), np.int64)
-    pred = np.empty((M, W), np.int64)
+    p1, p2 = _pads(off, noff)
+    ptr = np.full((n, B, W, M), -1, np.int32)
+    E = np.full((2, B, W, M), np.inf)
+    T = np.zeros((2, B, W, M))
+    V = np.zeros((2, B, W, M, J))
+    TT = np.empty((B, W, M))
+    Qc = np.empty((B, J, M))
+    Pq = np.empty((B, J, m1 + 2 * p1, m2 + 2 * p2))
+    Pd = np.empty((B, m1 + 2 * p1, m2 + 2 * p2))
+    keep = np.empty((B, M))
+    order = np.empty((B, M, W), np.int64)
+    nfin = np.zeros((B, M), np.int64)
+    key = np.empty(W)
+    row = np.empty(m2)
     d = np.empty(J)
     if not ok[0].any():
         return ptr, E[0], 0
-    last = -1
     for i in range(1, n):
-        u = win[i]
-        nw = noff[u]
-        if u != last:
-            fill_pred(off[u], nw, dims, wrap, pred)
-            last = u
         Ep, Ec = E[(i - 1) % 2], E[i % 2]
         Tp, Tc = T[(i - 1) % 2], T[i % 2]
         Vp, Vc = V[(i - 1) % 2], V[i % 2]
-        Ec[:] = np.inf
-        if i >= 2:
+        u = win[i]
+        nw = noff[u]
+        if i == 1:
+            for b in range(B):
+                for j in range(M):
+                    keep[b, j] = 0.0 if ok[0, j, b] else np.inf
+        else:
             nwp = noff[win[i - 1]]
-            for j in range(M):
-                for b in range(B):
-                    o = np.argsort(Ep[j, b, :nwp], kind="mergesort")
+            for b in range(B):
+                for j in range(M):
+                    for h in range(nwp):
+                        key[h] = Ep[b, h, j]
+                    o = np.argsort(key[:nwp], kind="mergesort")
                     cnt = 0
-                    while cnt < nwp and Ep[j, b, o[cnt]] < np.inf:
-                        order[j, b, cnt] = o[cnt]
+                    while cnt < nwp and key[o[cnt]] < np.inf:
+                        order[b, j, cnt] = o[cnt]
                         cnt += 1
-                    nfin[j, b] = cnt
-        tmin, tmax = t_min[i], t_max[i]
-        reached = False
-        for k in range(M):
+                    nfin[b, j] = cnt
+                    keep[b, j] = 0.0 if cnt > 0 else np.inf
+        _copy_layers(q, i, keep, dims, wrap, p1, p2, Qc, Pq, Pd)
+        for b in range(B):
             for w in range(nw):
-                j = pred[k, w]
-                if j < 0:
-                    continue
-                for b in range(B):
-                    if not ok[i, k, b] or (i == 1 and not ok[0, j, b]) or (i >= 2 and nfin[j, b] == 0):
+                d1, d2 = off[u, w, 0], off[u, w, 1]
+                for k1 in range(m1):
+                    _row_times(Qc, b, k1, k1 - d1 + p1, p2 - d2, dims, Pq, Pd, t_min[i], t_max[i],
+                               inv_v, max_step, angular, row)
+                    for k2 in range(m2):
+                        TT[b, w, k1 * m2 + k2] = row[k2]
+        Ec[:] = np.inf
+        reached = False
+        for b in range(B):
+            for w in range(nw):
+                for k in range(M):
+                    if not ok[i, k, b] or TT[b, w, k] == np.inf:
                         continue
-                    t = _edge(q, i, j, k, b, inv_v, max_step, angular, tmin, tmax, d)
-                    if t < 0.0:
-                        continue
+                    j = _pred(k, off[u, w, 0], off[u, w, 1], dims, wrap)
+                    t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
                     if i == 1:
-                        Ec[k, b, w] = t
+                        Ec[b, w, k] = t
                     else:
                         found = -1
-                        for s in range(nfin[j, b]):
-                            h = order[j, b, s]
-                            if _accel_ok(d, t, Vp[j, b, h], Tp[j, b, h], acc):
+                        for s in range(nfin[b, j]):
+                            h = order[b, j, s]
+                            if _accel_ok(d, t, Vp[b, h, j], Tp[b, h, j], acc):
                                 found = h
                                 break
                         if found < 0:
                             continue
-                        Ec[k, b, w] = Ep[j, b, found] + t
-                        ptr[i, k, b, w] = found
+                        Ec[b, w, k] = Ep[b, found, j] + t
+                        ptr[i, b, w, k] = found
                     reached = True
-                    Tc[k, b, w] = t
+                    Tc[b, w, k] = t
                     for c in range(J):
-                        Vc[k, b, w, c] = d[c] / t
+                        Vc[b, w, k, c] = d[c] / t
         if not reached:
             return ptr, Ep, i
     return ptr, E[(n - 1) % 2], -1
 
 
 def pred_table(graph: LayeredGraph, off: np.ndarray, nw: int) -> np.ndarray:
-    """(M, nw) int64: predecessor lattice index of node k through offset w, −1 off the lattice."""
-    pred = np.empty((graph.q.shape[1], nw), np.int64)
-    fill_pred(off, nw, np.array(graph.dims, np.int64), graph.wrap, pred)
-    return pred
+    """(M, nw) int64: predecessor lattice index of node k through offset w of off (W, 2), −1 off
+    the lattice."""
+    (m1, m2), (w1, w2) = _lattice(graph)
+    k1, k2 = np.divmod(np.arange(m1 * m2), m2)
+    j1, j2 = k1[:, None] - off[None, :nw, 0], k2[:, None] - off[None, :nw, 1]
+    j1, j2 = (j1 % m1 if w1 else j1), (j2 % m2 if w2 else j2)
+    inside = (j1 >= 0) & (j1 < m1) & (j2 >= 0) & (j2 < m2)
+    return np.where(inside, j1 * m2 + j2, -1)
+
+
+def _times(graph: LayeredGraph, limits: MotionLimits, layer, d: np.ndarray) -> np.ndarray:
+    """Edge times (…,) s of steps d (…, J) into layer (15), with t_min."""
+    t = np.max(np.abs(d) * (1.0 / limits.velocity), axis=-1, initial=0.0)
+    return np.maximum(t, graph.t_min[layer])
+
+
+def _steps(graph: LayeredGraph, limits: MotionLimits, layer, k, j, b) -> np.ndarray:
+    """Δq (…, J) rad of edges (j, layer − 1) → (k, layer) on branches b, angular joints wrapped."""
+    d = graph.q[layer, k, b] - graph.q[np.asarray(layer) - 1, j, b]
+    d[..., limits.angular] = wrap_diff(d[..., limits.angular])
+    return d
 
 
 def path_times(graph: LayeredGraph, limits: MotionLimits, node: np.ndarray, branch: int) -> np.ndarray:
     """Edge times (n − 1,) s of a node sequence (15), with t_min (no feasibility check)."""
-    qp = graph.q[np.arange(len(node)), node, branch]
-    d = np.diff(qp, axis=0)
-    d[:, limits.angular] = wrap_angle(d[:, limits.angular])
-    t = np.max(np.abs(d) * (1.0 / limits.velocity), axis=1, initial=0.0)
-    return np.maximum(t, graph.t_min[1:])
+    layer = np.arange(1, len(node))
+    return _times(graph, limits, layer, _steps(graph, limits, layer, node[1:], node[:-1], branch))
 
 
 def binding_counts(graph: LayeredGraph, limits: MotionLimits, layer: int, reached) -> dict[str, int]:
@@ -308,29 +434,26 @@ def binding_counts(graph: LayeredGraph, limits: MotionLimits, layer: int, reache
     nreach = reached.sum(axis=0)
     counts["inadmissible"] = int((nreach * (M - ok.sum(axis=0))).sum())
     off, noff, win = window_offsets(graph)
-    u = win[layer]
-    pred = pred_table(graph, off[u], int(noff[u]))
+    pred = pred_table(graph, off[win[layer]], int(noff[win[layer]]))
     k, w = np.nonzero(pred >= 0)  # the in-window pairs j → k
     j = pred[k, w]
-    p, bb = np.nonzero(ok[k])  # … times the branches where k is ok
-    live = reached[j[p], bb]
-    kk, jj, bb = k[p][live], j[p][live], bb[live]
-    counts["window"] = int((nreach * ok.sum(axis=0)).sum()) - len(kk)
-    d = graph.q[layer, kk, bb] - graph.q[layer - 1, jj, bb]
-    d[:, limits.angular] = wrap_angle(d[:, limits.angular])
+    p, b = np.nonzero(ok[k])  # … times the branches where k is ok
+    live = reached[j[p], b]
+    k, j, b = k[p][live], j[p][live], b[live]
+    counts["window"] = int((nreach * ok.sum(axis=0)).sum()) - len(k)
+    d = _steps(graph, limits, layer, k, j, b)
     step = ~(np.abs(d) <= limits.max_step).all(axis=1)
-    t = np.maximum(np.max(np.abs(d) * (1.0 / limits.velocity), axis=1, initial=0.0), graph.t_min[layer])
-    slow = ~step & (t > graph.t_max[layer])
+    slow = ~step & (_times(graph, limits, layer, d) > graph.t_max[layer])
     counts["step"] = int(step.sum())
     counts["time"] = int(slow.sum())
-    counts["acceleration"] = len(kk) - counts["step"] - counts["time"]
+    counts["acceleration"] = len(k) - counts["step"] - counts["time"]
     return counts
 
 
 def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) -> PlanResult:
     """Time-optimal node sequence of one course (one branch throughout) under ``algorithm``.
 
-    Infeasibility is a result (feasible False, dead_layer, binding), not an exception; a ValueError
+    Infeasibility is a result (feasible False, dead_layer, binding), not an exception; ValueError
     only for mismatched inputs.
     """
     algorithm = Algorithm(algorithm)
@@ -338,30 +461,30 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
     if limits.velocity.shape != (J,):
         raise ValueError(f"plan: limits are for {limits.velocity.shape[0]} joints, the graph has {J}")
     off, noff, win = window_offsets(graph)
+    dims, wraps = _lattice(graph)
     args = (graph.q, graph.ok, graph.t_min, graph.t_max, 1.0 / limits.velocity, limits.max_step,
-            limits.acceleration, limits.angular, np.array(graph.dims, np.int64), graph.wrap, off, noff, win)
+            limits.acceleration, limits.angular, dims, wraps, off, noff, win)
     if algorithm is Algorithm.EXACT and n >= 2:
         ptr, cost, dead = _pair_dp(*args)
-        reached = graph.ok[0] if dead == 1 else (cost < np.inf).any(axis=2)
+        reached = graph.ok[0] if dead == 1 else (cost < np.inf).any(axis=1).T
     else:
         P, cost, dead = _node_dp(*args, 2 if algorithm is Algorithm.PAPER else n)
-        reached = cost < np.inf
+        reached = (cost < np.inf).T
     if dead >= 0:
         return PlanResult(False, np.zeros(0, np.int64), -1, np.zeros(0), math.inf, dead,
                           binding_counts(graph, limits, dead, reached))
     node = np.empty(n, np.int64)
     if cost.ndim == 2:
-        b, node[-1] = np.unravel_index(np.argmin(cost.T), (B, M))
+        b, node[-1] = np.unravel_index(np.argmin(cost), (B, M))
         for i in range(n - 1, 0, -1):
             node[i - 1] = P[i, node[i], b]
     else:
-        b, node[-1], w = np.unravel_index(np.argmin(cost.transpose(1, 0, 2)), (B, M, cost.shape[2]))
+        b, node[-1], w = np.unravel_index(np.argmin(cost.transpose(0, 2, 1)), (B, M, cost.shape[1]))
         tables = {}
         for i in range(n - 1, 0, -1):
             u = win[i]
             if u not in tables:
                 tables[u] = pred_table(graph, off[u], int(noff[u]))
             node[i - 1] = tables[u][node[i], w]
-            w = ptr[i, node[i], b, w]
-    total = float(cost.min())
-    return PlanResult(True, node, int(b), path_times(graph, limits, node, int(b)), total)
+            w = ptr[i, b, w, node[i]]
+    return PlanResult(True, node, int(b), path_times(graph, limits, node, int(b)), float(cost.min()))
