@@ -149,3 +149,47 @@ def test_graph_config_errors():
         graph_config({**base, "positioner": [{"step_deg": 1.0, "range_deg": [-100, 0]}, {"step_deg": 5}]}, cell, "x")
     cfg = graph_config(base, cell, "x")
     assert cfg.grid.shape == (25 * 72, 2) and cfg.grid_shape == (25, 72)
+
+
+@pytest.fixture(scope="module")
+def liner_world(liner):
+    from fpcell.cell.collision import CollisionWorld
+    return CollisionWorld(liner[0])
+
+
+def exact_config(cell, step_deg=10.0):
+    section = load_stage_config("graph", cell_process_file=cell.process_file,
+                                overrides=["graph.collision=exact", f"graph.positioner=[{{step_deg: {step_deg}}}]"])
+    return graph_config(section, cell, "test")
+
+
+def test_statuses_agree_with_brute_force_fcl(liner, liner_world):
+    cell, path = liner
+    cfg = exact_config(cell)
+    frames = path.frames[::40]
+    nodes = evaluate(cell, cfg, frames, cfg.grid, liner_world)
+    passed = np.isin(nodes.status, (Status.OK, Status.COLLISION))  # nodes that reached the collision test
+    i, k, b = np.nonzero(passed)
+    brute = liner_world.check_exact(nodes.q_R[i, k, b], cfg.grid[k])
+    assert np.array_equal(brute.collides, nodes.status[i, k, b] == Status.COLLISION)
+    assert np.array_equal(brute.pair[brute.collides], nodes.pair[i, k, b][brute.collides])
+    assert brute.collides.any() and (~brute.collides).any()
+
+
+def test_planted_obstacle_changes_only_the_nodes_it_touches(liner, liner_world):
+    from fpcell.cell.collision import CollisionWorld
+    from fpcell.cell.shapes import Shape
+    cell, path = liner
+    cfg = exact_config(cell)
+    frames = path.frames[::40]
+    before = evaluate(cell, cfg, frames, cfg.grid, liner_world)
+    # a ball in front of the robot, beside the liner
+    ball = Shape("planted_ball", "sphere", (0.25,), se3.make_T(np.eye(3), [1.2, 0.9, 1.4]))
+    cell2 = dataclasses.replace(cell, environment=cell.environment + (ball,))
+    world2 = CollisionWorld(cell2)
+    after = evaluate(cell2, cfg, frames, cfg.grid, world2)
+    changed = before.status != after.status
+    assert changed.any()
+    assert (before.status[changed] == Status.OK).all() and (after.status[changed] == Status.COLLISION).all()
+    names = world2.pair_names
+    assert all("planted_ball" in names[p] for p in after.pair[changed])

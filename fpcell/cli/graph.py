@@ -14,12 +14,14 @@ MAX_LISTED = 20
 @output_option
 @click.option("--cell", "cell_name", required=True, metavar="CELL", help="Cell directory or reference cell name.")
 @click.option("--allow-infeasible", is_flag=True, help="Write the graph even if some task points have no admissible node.")
+@click.option("--jobs", type=click.IntRange(1, 64), default=1, show_default=True,
+              help="Worker processes for the node evaluation (same result for any value).")
 @click.option("--plot", "plot_file", default=None, metavar="FILE.png",
               help="Draw the status map (task index × positioner angle, one panel per branch).")
 @config_options
 @common_options
 @reports_errors("fp-graph")
-def main(path_file, output, cell_name, allow_infeasible, plot_file, config_file, overrides, as_json, verbose, quiet):
+def main(path_file, output, cell_name, allow_infeasible, jobs, plot_file, config_file, overrides, as_json, verbose, quiet):
     """Sample the positioner, solve every IK branch, and classify every node of PATH.npz as OK,
     NO_IK, JOINT_LIMIT, SINGULAR, COLLISION or UNCHECKED; write OUTPUT (graph.npz)."""
     from fpcell.cam.artefact import read_path
@@ -40,7 +42,7 @@ def main(path_file, output, cell_name, allow_infeasible, plot_file, config_file,
     section = load_stage_config("graph", config_file, cell.process_file, overrides)
     source = str(config_file or cell.process_file or "configs/default.yaml")
     art, infeasible, timing = build_graph(path, path_digest, cell, section, source,
-                                          progress=lambda msg: progress(f"fp-graph: {msg}", quiet))
+                                          progress=lambda msg: progress(f"fp-graph: {msg}", quiet), jobs=jobs)
     summary = art.envelope.summary
     report = {"output": output, "infeasible": [vars(p) for p in infeasible], "seconds": round(timing["total_s"], 3),
               **summary}

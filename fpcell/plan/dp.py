@@ -225,7 +225,6 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
     R = np.empty((B, W, M)) if test_from < n else np.empty((0, 0, 0))
     best = np.empty((B, M))
     bw = np.empty((B, M), np.int64)
-    col = np.empty(W)
     row = np.empty(m2)
     d = np.empty(J)
     reached = False
@@ -273,23 +272,19 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                 if test_from < n:
                     t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
                     if test and not _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
-                        # the best candidate fails (17): try the others by (cost, window order)
+                        # the best candidate fails (17): the cheapest that passes, the first in
+                        # window order among equals (a test only where a candidate improves)
+                        w, r = -1, np.inf
                         for x in range(nw):
-                            col[x] = R[b, x, k]
-                        o = np.argsort(col[:nw], kind="mergesort")
-                        w = -1
-                        for x in o:
-                            if col[x] == np.inf:
-                                break
-                            if x == bw[b, k]:
-                                continue
-                            j = _pred(k, off[u, x, 0], off[u, x, 1], dims, wrap)
-                            t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
-                            if _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
-                                w, r = x, col[x]
-                                break
+                            if R[b, x, k] < r and x != bw[b, k]:
+                                j = _pred(k, off[u, x, 0], off[u, x, 1], dims, wrap)
+                                t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
+                                if _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
+                                    w, r = x, R[b, x, k]
                         if w < 0:
                             continue
+                        j = _pred(k, off[u, w, 0], off[u, w, 1], dims, wrap)
+                        t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
                     Tc[b, k] = t
                     for c in range(J):
                         Vc[b, k, c] = d[c] / t
