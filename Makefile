@@ -11,6 +11,7 @@ DEMO_CELL := kr210-liner
 CELLS  := $(notdir $(patsubst %/cell.yaml,%,$(wildcard cells/*/cell.yaml)))
 
 .PHONY: install demo test bench cells clean
+.SECONDARY:  # keep every intermediate artefact (path, graph) for inspection and reruns
 
 install: $(STAMP)
 

@@ -13,3 +13,10 @@ path:                      # fp-path: the plies to lay, in order (docs/path.md)
 graph:                     # fp-graph: positioner sampling
   positioner:
     - {axis: axis_1, step_deg: 2}                         # endless: full turn
+
+plan:                      # fp-plan
+  # At 10 mm task spacing and 500 mm/s a segment lasts 20 ms: the seed's acceleration test (17)
+  # then reads the facet-to-facet wrist changes of a meshed liner (and positioner quantisation) as
+  # accelerations far above the limits, so no path passes it; the velocity optimum is planned here
+  # and fp-smooth retimes it under the acceleration and jerk limits.
+  algorithm: velocity

@@ -122,19 +122,24 @@ def evaluate(cell: Cell, cfg: GraphConfig, frames: np.ndarray, grid: np.ndarray,
 
 
 def _collisions(world, cell: Cell, frames, grid, q, status, pair) -> None:
-    """Mark COLLISION (with the pair) in ``status``/``pair`` (n·m, B) for the OK nodes."""
-    n, m = len(frames), len(grid)
-    B = q.shape[1]
+    """Mark COLLISION (with the pair) in ``status``/``pair`` (n·m, B) for the OK nodes.
+
+    The head's pose in the part frame follows from the task frame alone for a 6-axis robot, so
+    head-vs-part is checked once per task point; a planar arm reaches positions only, so its
+    head is checked at the configuration's own flange pose with the rest."""
+    n, m = len(frames), grid.shape[-2]
     q_P = per_point_grid(grid, n).reshape(n * m, -1)  # positioner values of every (i, k) row
-    head = world.check_head_vs_part(part_flange_poses(cell, frames))  # (n,) by task point only
-    pos = world.check_positioner(q_P)                                  # (n·m,) by positioner value only
-    point_of = np.arange(n * m) // m
-    for verdict, index in ((head, point_of), (pos, np.arange(n * m))):
+    per_point_head = cell.robot.kinematics_type == "opw"
+    verdicts = [(world.check_positioner(q_P), np.arange(n * m))]  # (n·m,) by positioner value only
+    if per_point_head:
+        verdicts.append((world.check_head_vs_part(part_flange_poses(cell, frames)), np.arange(n * m) // m))
+    for verdict, index in verdicts:
         hit = verdict.collides[index][:, None] & (status == Status.OK)
         pair[hit] = np.broadcast_to(verdict.pair[index][:, None], hit.shape)[hit]
         status[hit] = Status.COLLISION
     rows, branches = np.nonzero(status == Status.OK)
     if rows.size:
-        res = world.check(q[rows, branches], q_P[rows], include_head_part=False, include_positioner=False)
+        res = world.check(q[rows, branches], q_P[rows], include_head_part=not per_point_head,
+                          include_positioner=False)
         status[rows[res.collides], branches[res.collides]] = Status.COLLISION
         pair[rows, branches] = np.where(res.collides, res.pair, pair[rows, branches])

@@ -17,18 +17,43 @@ def segment_lengths(frames: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.linalg.norm(np.diff(frames[:, :3, 3], axis=0), axis=1)])
 
 
+def winding_joints(cell: Cell) -> np.ndarray:
+    """Robot joints (indices) whose range spans at least 1.5 turns (wrists of ±300°, ±350°): the
+    DP steps them by the shortest angular difference, so a wrist may pass ±180°; the solution is
+    unwrapped and its winding checked against the range afterwards (``unwrap_path``)."""
+    lim = cell.robot.limits
+    return np.flatnonzero(lim.upper - lim.lower >= 3 * np.pi)
+
+
 def motion_limits(cell: Cell, cfg: PlanConfig) -> MotionLimits:
-    """Per-joint limits (robot then positioner) for the DP; multi-turn robot joints and endless
-    positioner axes step by the shortest angular difference."""
+    """Per-joint limits (robot then positioner) for the DP. Endless positioner axes and winding
+    robot joints step by the shortest angular difference; the other robot joints by plain
+    differences of their node values (``node_joints``)."""
     r, p = cell.robot.limits, cell.positioner.limits
     angular = np.zeros(len(r.names), bool)
-    angular[multi_turn_joints(r.lower, r.upper)] = True
+    angular[winding_joints(cell)] = True
     return MotionLimits(
         velocity=np.concatenate([r.velocity, p.velocity]),
         acceleration=np.concatenate([r.acceleration, p.acceleration]),
         max_step=np.concatenate([np.full(len(r.names), cfg.max_step_robot),
                                  np.full(len(p.names), cfg.max_step_positioner)]),
         angular=np.concatenate([angular, p.endless]))
+
+
+def node_joints(cell: Cell, q_R: np.ndarray) -> np.ndarray:
+    """Robot joint values (…, 6) of nodes: for a multi-turn joint that does not wind (a range
+    just over one turn, e.g. KUKA A1 ±185°) the base value, or its −2π / +2π variant when only that
+    one is inside the limits; such a joint does not pass ±180° (conservative). Winding joints keep
+    their base value (unwrapped after planning)."""
+    lim = cell.robot.limits
+    out = np.array(q_R, dtype=np.float64)
+    for j in np.setdiff1d(multi_turn_joints(lim.lower, lim.upper), winding_joints(cell)):
+        q = out[..., j]
+        for shift in (-2 * np.pi, 2 * np.pi):
+            base_bad = (q < lim.lower[j]) | (q > lim.upper[j])
+            q = np.where(base_bad & (q + shift >= lim.lower[j]) & (q + shift <= lim.upper[j]), q + shift, q)
+        out[..., j] = q
+    return out
 
 
 def time_bounds(frames: np.ndarray, cfg: PlanConfig) -> tuple[np.ndarray, np.ndarray]:
@@ -49,8 +74,10 @@ def layered(cell: Cell, cfg: PlanConfig, frames: np.ndarray, q_R: np.ndarray, st
     """
     n, M, B, _ = q_R.shape
     g = np.broadcast_to(grid, (n,) + grid.shape) if grid.ndim == 2 else grid
-    q = np.concatenate([q_R.astype(np.float64), np.broadcast_to(g[:, :, None, :], (n, M, B, g.shape[2]))], axis=3)
-    ok = np.isin(status, ADMISSIBLE)
+    q = np.concatenate([node_joints(cell, q_R), np.broadcast_to(g[:, :, None, :], (n, M, B, g.shape[2]))], axis=3)
+    r = cell.robot.limits
+    fixed = np.setdiff1d(np.arange(len(r.names)), winding_joints(cell))  # joints whose node value is final
+    ok = np.isin(status, ADMISSIBLE) & np.all((q[..., fixed] >= r.lower[fixed]) & (q[..., fixed] <= r.upper[fixed]), axis=3)
     reach = np.floor(cfg.max_step_positioner / steps + 1e-9).astype(np.int64)
     lo = np.broadcast_to(-reach, (n, len(dims))).copy()
     hi = np.broadcast_to(reach, (n, len(dims))).copy()

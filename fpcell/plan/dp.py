@@ -97,74 +97,70 @@ def window_offsets(graph: LayeredGraph) -> tuple[np.ndarray, np.ndarray, np.ndar
 
 
 @njit(cache=True)
-def _copy_layers(q, i, keep, dims, wrap, p1, p2, Qc, Pq, Pd):
-    """Copy layer i of q (n, M, B, J) into Qc (B, J, M), layer i − 1 into Pq (B, J, m1 + 2·p1,
-    m2 + 2·p2) and keep (B, M) into Pd (same lattice padding), wrapped on a wrapping axis;
-    padding off the lattice: Pd = inf."""
-    B, J = Pq.shape[0], Pq.shape[1]
+def _transpose(q, i, out):
+    """Layer i of q (n, M, B, J) as out (B, J, M)."""
     for k in range(q.shape[1]):
-        for b in range(B):
-            for c in range(J):
-                Qc[b, c, k] = q[i, k, b, c]
+        for b in range(q.shape[2]):
+            for c in range(q.shape[3]):
+                out[b, c, k] = q[i, k, b, c]
+
+
+@njit(cache=True)
+def _pad(src, dims, wrap, p1, p2, fill, out):
+    """Lattice values src (K, M) padded by p1, p2 lattice steps into out (K, m1 + 2·p1, m2 + 2·p2):
+    wrapped copies along a wrapping axis, fill off the lattice."""
     m1, m2 = dims[0], dims[1]
     for x1 in range(m1 + 2 * p1):
         j1 = x1 - p1
         if wrap[0]:
             j1 %= m1
-        for x2 in range(m2 + 2 * p2):
-            j2 = x2 - p2
-            if wrap[1]:
-                j2 %= m2
-            inside = 0 <= j1 < m1 and 0 <= j2 < m2
-            j = j1 * m2 + j2
-            for b in range(B):
-                Pd[b, x1, x2] = keep[b, j] if inside else np.inf
-                for c in range(J):
-                    Pq[b, c, x1, x2] = q[i - 1, j, b, c] if inside else 0.0
+        for kk in range(src.shape[0]):
+            dst = out[kk, x1]
+            if not 0 <= j1 < m1:
+                dst[:] = fill
+                continue
+            row = src[kk, j1 * m2:(j1 + 1) * m2]
+            dst[p2:p2 + m2] = row
+            for x2 in range(p2):
+                dst[x2] = row[(x2 - p2) % m2] if wrap[1] else fill
+                dst[p2 + m2 + x2] = row[x2 % m2] if wrap[1] else fill
 
 
 @njit(cache=True)
-def _row_times(Qc, b, k1, x1, s, dims, Pq, Pd, t_min, t_max, inv_v, max_step, angular, out):
-    """Edge times (15) + padded cost Pd of the predecessors into the lattice row k1 of the layer
-    Qc (B, J, M) through one offset: out (m2,) s (inf: no edge), predecessors at padded row x1,
-    columns s … s + m2 − 1."""
-    m2 = dims[1]
-    base = k1 * m2
-    for k2 in range(m2):
-        out[k2] = t_min
+def _row_times(Qc, b, base, m2, Pq, x1, s, t_min, inv_v, max_step, angular, out):
+    """Edge times (15) with t_min into the nodes base … base + m2 − 1 of the layer Qc (B, J, M)
+    from the predecessors Pq[b, :, x1, s … s + m2 − 1] of the padded layer Pq (B, J, ·, ·):
+    out (m2,) s, inf where a joint step exceeds max_step."""
     for c in range(Qc.shape[1]):
-        iv, ms = inv_v[c], max_step[c]
+        iv, ms, first = inv_v[c], max_step[c], c == 0
         qc = Qc[b, c, base:base + m2]
-        qp = Pq[b, c, x1, s:s + m2]
+        qv = Pq[b, c, x1, s:s + m2]
         if angular[c]:
             for k2 in range(m2):
-                x = qc[k2] - qp[k2]
+                x = qc[k2] - qv[k2]
                 a = abs(x - TWO_PI * math.ceil((x - PI) * INV_TWO_PI))
                 t = a * iv
-                o = out[k2]
+                o = t_min if first else out[k2]
                 o = t if t > o else o
                 out[k2] = o if a <= ms else np.inf
         else:
             for k2 in range(m2):
-                a = abs(qc[k2] - qp[k2])
+                a = abs(qc[k2] - qv[k2])
                 t = a * iv
-                o = out[k2]
+                o = t_min if first else out[k2]
                 o = t if t > o else o
                 out[k2] = o if a <= ms else np.inf
-    pd = Pd[b, x1, s:s + m2]
-    for k2 in range(m2):
-        t = out[k2]
-        out[k2] = t + pd[k2] if t <= t_max else np.inf
 
 
 @njit(cache=True)
-def _pred(k, d1, d2, dims, wrap):
-    """Predecessor lattice index of node k through offset (d1, d2) (assumed on the lattice)."""
+def _pred(k1, k2, d1, d2, dims):
+    """Predecessor lattice index of node (k1, k2) through offset (d1, d2), assumed on the lattice
+    (wrapped where it leaves it)."""
     m1, m2 = dims[0], dims[1]
-    j1, j2 = k // m2 - d1, k % m2 - d2
-    if wrap[0]:
+    j1, j2 = k1 - d1, k2 - d2
+    if not 0 <= j1 < m1:
         j1 %= m1
-    if wrap[1]:
+    if not 0 <= j2 < m2:
         j2 %= m2
     return j1 * m2 + j2
 
@@ -219,10 +215,12 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
     D = np.full((2, B, M), np.inf)
     T = np.zeros((2, B, M))
     V = np.zeros((2, B, M, J))
-    Qc = np.empty((B, J, M))
+    Q = np.empty((2, B, J, M))  # the layers i − 1 and i as (B, J, M)
+    _transpose(q, 0, Q[0])
     Pq = np.empty((B, J, m1 + 2 * p1, m2 + 2 * p2))
     Pd = np.empty((B, m1 + 2 * p1, m2 + 2 * p2))
-    R = np.empty((B, W, M)) if test_from < n else np.empty((0, 0, 0))
+    keep_all = test_from < n  # keep every candidate cost for the acceleration test
+    R = np.empty((B, W, M)) if keep_all else np.empty((0, 0, 0))
     best = np.empty((B, M))
     bw = np.empty((B, M), np.int64)
     row = np.empty(m2)
@@ -242,34 +240,38 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
         u = win[i]
         nw = noff[u]
         test = i >= test_from
-        _copy_layers(q, i, Dp, dims, wrap, p1, p2, Qc, Pq, Pd)
+        Qp, Qc = Q[(i - 1) % 2], Q[i % 2]
+        _transpose(q, i, Qc)
+        _pad(Qp.reshape(B * J, M), dims, wrap, p1, p2, 0.0, Pq.reshape(B * J, Pq.shape[2], Pq.shape[3]))
+        _pad(Dp, dims, wrap, p1, p2, np.inf, Pd)
         best[:] = np.inf
         bw[:] = -1
         for b in range(B):
             for w in range(nw):
                 d1, d2 = off[u, w, 0], off[u, w, 1]
                 for k1 in range(m1):
-                    _row_times(Qc, b, k1, k1 - d1 + p1, p2 - d2, dims, Pq, Pd, t_min[i], t_max[i],
-                               inv_v, max_step, angular, row)
-                    base = k1 * m2
-                    if test_from < n:
-                        for k2 in range(m2):
-                            R[b, w, base + k2] = row[k2]
+                    base, x1, s = k1 * m2, k1 - d1 + p1, p2 - d2
+                    _row_times(Qc, b, base, m2, Pq, x1, s, t_min[i], inv_v, max_step, angular, row)
+                    pd = Pd[b, x1, s:s + m2]
                     for k2 in range(m2):
-                        r = row[k2]
+                        t = row[k2]
+                        r = t + pd[k2] if t <= t_max[i] else np.inf
+                        if keep_all:
+                            R[b, w, base + k2] = r
                         if r < best[b, base + k2]:
                             best[b, base + k2] = r
                             bw[b, base + k2] = w
         reached = False
         for b in range(B):
             for k in range(M):
+                k1, k2 = divmod(k, m2)
                 Dc[b, k] = np.inf
                 w = bw[b, k]
                 if not ok[i, k, b] or w < 0:
                     continue
-                j = _pred(k, off[u, w, 0], off[u, w, 1], dims, wrap)
+                j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
                 r = best[b, k]
-                if test_from < n:
+                if keep_all:
                     t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
                     if test and not _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
                         # the best candidate fails (17): the cheapest that passes, the first in
@@ -277,13 +279,13 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                         w, r = -1, np.inf
                         for x in range(nw):
                             if R[b, x, k] < r and x != bw[b, k]:
-                                j = _pred(k, off[u, x, 0], off[u, x, 1], dims, wrap)
+                                j = _pred(k1, k2, off[u, x, 0], off[u, x, 1], dims)
                                 t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
                                 if _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
                                     w, r = x, R[b, x, k]
                         if w < 0:
                             continue
-                        j = _pred(k, off[u, w, 0], off[u, w, 1], dims, wrap)
+                        j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
                         t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
                     Tc[b, k] = t
                     for c in range(J):
@@ -313,7 +315,8 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
     T = np.zeros((2, B, W, M))
     V = np.zeros((2, B, W, M, J))
     TT = np.empty((B, W, M))
-    Qc = np.empty((B, J, M))
+    Q = np.empty((2, B, J, M))  # the layers i − 1 and i as (B, J, M)
+    _transpose(q, 0, Q[0])
     Pq = np.empty((B, J, m1 + 2 * p1, m2 + 2 * p2))
     Pd = np.empty((B, m1 + 2 * p1, m2 + 2 * p2))
     keep = np.empty((B, M))
@@ -347,15 +350,20 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                         cnt += 1
                     nfin[b, j] = cnt
                     keep[b, j] = 0.0 if cnt > 0 else np.inf
-        _copy_layers(q, i, keep, dims, wrap, p1, p2, Qc, Pq, Pd)
+        Qp, Qc = Q[(i - 1) % 2], Q[i % 2]
+        _transpose(q, i, Qc)
+        _pad(Qp.reshape(B * J, M), dims, wrap, p1, p2, 0.0, Pq.reshape(B * J, Pq.shape[2], Pq.shape[3]))
+        _pad(keep, dims, wrap, p1, p2, np.inf, Pd)
         for b in range(B):
             for w in range(nw):
                 d1, d2 = off[u, w, 0], off[u, w, 1]
                 for k1 in range(m1):
-                    _row_times(Qc, b, k1, k1 - d1 + p1, p2 - d2, dims, Pq, Pd, t_min[i], t_max[i],
-                               inv_v, max_step, angular, row)
+                    base, x1, s = k1 * m2, k1 - d1 + p1, p2 - d2
+                    _row_times(Qc, b, base, m2, Pq, x1, s, t_min[i], inv_v, max_step, angular, row)
+                    pd = Pd[b, x1, s:s + m2]
                     for k2 in range(m2):
-                        TT[b, w, k1 * m2 + k2] = row[k2]
+                        t = row[k2]
+                        TT[b, w, base + k2] = t + pd[k2] if t <= t_max[i] else np.inf
         Ec[:] = np.inf
         reached = False
         for b in range(B):
@@ -363,7 +371,8 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                 for k in range(M):
                     if not ok[i, k, b] or TT[b, w, k] == np.inf:
                         continue
-                    j = _pred(k, off[u, w, 0], off[u, w, 1], dims, wrap)
+                    k1, k2 = divmod(k, m2)
+                    j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
                     t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
                     if i == 1:
                         Ec[b, w, k] = t

@@ -19,7 +19,7 @@ from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
 from fpcell.plan.config import PlanConfig, plan_config
 from fpcell.plan.course import CourseMotion, bottlenecks, layered, motion_limits, unwrap_path
 from fpcell.plan.dp import plan as dp_plan
-from fpcell.plan.layered import LayeredGraph, MotionLimits, PlanResult
+from fpcell.plan.layered import Algorithm, LayeredGraph, MotionLimits, PlanResult
 
 KIND = "plan"
 SCHEMA = (1, 0)
@@ -85,11 +85,22 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, source: str, course
     stats = Stats(stages=[])
     lg = layered(cell, cfg, course.frames, course.q_R, course.status, grid, dims, steps, shared=True)
     lg, res = _solve(lg, course.status == Status.UNCHECKED, limits, cfg, cell, world, stats)
-    stats.stages.append({"step_deg": float(np.degrees(steps.min())), "nodes": int(lg.ok.size),
-                         "admissible": int(lg.ok.sum()), "total_s": float(res.total)})
+    stage = {"step_deg": float(np.degrees(steps.min())), "nodes": int(lg.ok.size),
+             "admissible": int(lg.ok.sum()), "total_s": float(res.total), "algorithm": cfg.algorithm.value}
+    if not res.feasible and cfg.refine and cfg.algorithm != Algorithm.VELOCITY:
+        # On a coarse lattice the acceleration test (17) can fail on quantisation alone (a positioner
+        # step of δ in one segment of duration t reads as δ/t² of acceleration); the velocity
+        # optimum still marks the corridor that stage II searches with the test.
+        lg, res = _solve(lg, course.status == Status.UNCHECKED, limits,
+                         dataclasses.replace(cfg, algorithm=Algorithm.VELOCITY), cell, world, stats)
+        stage.update(total_s=float(res.total), algorithm="velocity (fallback: no path passed the "
+                     f"{cfg.algorithm.value} acceleration test on this lattice)")
+    stats.stages.append(stage)
     if not res.feasible:
         return None, _dead(course, res), stats
+    stage_passed_test = stage["algorithm"] == cfg.algorithm.value
     gcfg = graph_config(gsection, cell, source)
+    res2 = res
     for r in cfg.refine:
         q_P = _positioner_path(cell, lg, res, limits)
         offsets = np.arange(-np.floor(r.band / r.step + 1e-9), np.floor(r.band / r.step + 1e-9) + 1) * r.step
@@ -106,9 +117,13 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, source: str, course
         lg2, res2 = _solve(lg2, status == Status.UNCHECKED, limits, cfg, cell, world, stats)
         stats.stages.append({"step_deg": float(np.degrees(r.step)), "band_deg": float(np.degrees(r.band)),
                              "nodes": int(lg2.ok.size), "admissible": int(lg2.ok.sum()),
-                             "total_s": float(res2.total)})
-        if res2.feasible and res2.total <= res.total + 1e-12:
+                             "total_s": float(res2.total), "algorithm": cfg.algorithm.value})
+        if res2.feasible and (res2.total <= res.total + 1e-12 or not stage_passed_test):
             lg, res = lg2, res2
+            stage_passed_test = True
+    if not stage_passed_test:
+        return None, _dead(course, res2 if cfg.refine else res, f"no path passes the {cfg.algorithm.value} "
+                           "acceleration test; a finer stage II step or plan.algorithm=velocity may help"), stats
     q, problem = unwrap_path(cell, lg.q[np.arange(len(res.node)), res.node, res.branch], limits.angular)
     if problem is not None:
         return None, CourseReport(course.course_id, 0, f"joint winding: {problem}"), stats
@@ -128,9 +143,12 @@ def _positioner_path(cell: Cell, lg: LayeredGraph, res: PlanResult, limits: Moti
     return q[:, len(cell.robot.limits.names):]
 
 
-def _dead(course: CourseGraph, res: PlanResult) -> CourseReport:
-    binding = max(res.binding, key=res.binding.get) if res.binding else "no admissible node"
-    return CourseReport(course.course_id, int(res.dead_layer), binding)
+def _dead(course: CourseGraph, res: PlanResult, note: str = "") -> CourseReport:
+    """The binding rule at the dead layer: the commonest rejection among the candidate edges into
+    admissible nodes (edges into inadmissible nodes say nothing about the constraints)."""
+    live = {k: v for k, v in res.binding.items() if k != "inadmissible" and v > 0}
+    binding = max(live, key=live.get) if live else "no admissible node"
+    return CourseReport(course.course_id, int(res.dead_layer or 0), binding + (f"; {note}" if note else ""))
 
 
 def grid_steps(grid: np.ndarray, dims: tuple[int, ...]) -> np.ndarray:
