@@ -38,5 +38,5 @@ plan:                           # fp-plan: time-optimal motion by dynamic progra
     min: 0.0                    # 0 = no minimum
   refine:                       # stage II passes: a band around the previous solution, finer step
     - {step_deg: 0.5, band_deg: 5.0}
-  lazy_max_rounds: 20           # lazy collision: check the path, mark, re-plan, at most this often
+  lazy_max_rounds: 50           # lazy collision: check the path, mark, re-plan, at most this often
   course_gap_s: 1.0             # time between courses until transits are planned

@@ -80,7 +80,10 @@ def window_offsets(graph: LayeredGraph) -> tuple[np.ndarray, np.ndarray, np.ndar
     if len(graph.dims) == 1:
         lo, hi = np.concatenate([np.zeros_like(lo), lo], axis=1), np.concatenate([np.zeros_like(hi), hi], axis=1)
     keys = np.concatenate([lo, hi], axis=1)[1:]
-    uniq, inverse = np.unique(keys, axis=0, return_inverse=True) if n > 1 else (keys, np.zeros(0, int))
+    if (keys == keys[:1]).all():  # one window for the whole course (also n = 1: no window)
+        uniq, inverse = keys[:1], np.zeros(n - 1, np.int64)
+    else:
+        uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
     lists = []
     for key in uniq:
         axes = [_axis_offsets(int(key[a]), int(key[2 + a]), int(dims[a]), bool(wraps[a])) for a in range(2)]
@@ -99,9 +102,9 @@ def window_offsets(graph: LayeredGraph) -> tuple[np.ndarray, np.ndarray, np.ndar
 @njit(cache=True)
 def _transpose(q, i, out):
     """Layer i of q (n, M, B, J) as out (B, J, M)."""
-    for k in range(q.shape[1]):
-        for b in range(q.shape[2]):
-            for c in range(q.shape[3]):
+    for b in range(q.shape[2]):
+        for c in range(q.shape[3]):
+            for k in range(q.shape[1]):
                 out[b, c, k] = q[i, k, b, c]
 
 
@@ -251,48 +254,58 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                 d1, d2 = off[u, w, 0], off[u, w, 1]
                 for k1 in range(m1):
                     base, x1, s = k1 * m2, k1 - d1 + p1, p2 - d2
+                    pd, tmax = Pd[b, x1, s:s + m2], t_max[i]
+                    bb, bi = best[b, base:base + m2], bw[b, base:base + m2]
+                    if not keep_all:
+                        hope = False  # can any node of the row improve (cost + t_min < best)?
+                        for k2 in range(m2):
+                            hope |= pd[k2] + t_min[i] < bb[k2]
+                        if not hope:
+                            continue
                     _row_times(Qc, b, base, m2, Pq, x1, s, t_min[i], inv_v, max_step, angular, row)
-                    pd = Pd[b, x1, s:s + m2]
                     for k2 in range(m2):
                         t = row[k2]
-                        r = t + pd[k2] if t <= t_max[i] else np.inf
-                        if keep_all:
-                            R[b, w, base + k2] = r
-                        if r < best[b, base + k2]:
-                            best[b, base + k2] = r
-                            bw[b, base + k2] = w
+                        row[k2] = t + pd[k2] if t <= tmax else np.inf
+                    if keep_all:
+                        R[b, w, base:base + m2] = row
+                    for k2 in range(m2):
+                        r, o = row[k2], bb[k2]
+                        better = r < o
+                        bb[k2] = r if better else o
+                        bi[k2] = w if better else bi[k2]
         reached = False
         for b in range(B):
-            for k in range(M):
-                k1, k2 = divmod(k, m2)
-                Dc[b, k] = np.inf
-                w = bw[b, k]
-                if not ok[i, k, b] or w < 0:
-                    continue
-                j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
-                r = best[b, k]
-                if keep_all:
-                    t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
-                    if test and not _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
-                        # the best candidate fails (17): the cheapest that passes, the first in
-                        # window order among equals (a test only where a candidate improves)
-                        w, r = -1, np.inf
-                        for x in range(nw):
-                            if R[b, x, k] < r and x != bw[b, k]:
-                                j = _pred(k1, k2, off[u, x, 0], off[u, x, 1], dims)
-                                t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
-                                if _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
-                                    w, r = x, R[b, x, k]
-                        if w < 0:
-                            continue
-                        j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
+            for k1 in range(m1):
+                for k2 in range(m2):
+                    k = k1 * m2 + k2
+                    Dc[b, k] = np.inf
+                    w = bw[b, k]
+                    if not ok[i, k, b] or w < 0:
+                        continue
+                    j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
+                    r = best[b, k]
+                    if keep_all:
                         t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
-                    Tc[b, k] = t
-                    for c in range(J):
-                        Vc[b, k, c] = d[c] / t
-                Dc[b, k] = r
-                P[i, k, b] = j
-                reached = True
+                        if test and not _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
+                            # the best candidate fails (17): the cheapest that passes, the first in
+                            # window order among equals (a test only where a candidate improves)
+                            w, r = -1, np.inf
+                            for x in range(nw):
+                                if R[b, x, k] < r and x != bw[b, k]:
+                                    j = _pred(k1, k2, off[u, x, 0], off[u, x, 1], dims)
+                                    t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
+                                    if _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
+                                        w, r = x, R[b, x, k]
+                            if w < 0:
+                                continue
+                            j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
+                            t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
+                        Tc[b, k] = t
+                        for c in range(J):
+                            Vc[b, k, c] = d[c] / t
+                    Dc[b, k] = r
+                    P[i, k, b] = j
+                    reached = True
         if not reached:
             return P, Dp, i
     return P, D[(n - 1) % 2], -1

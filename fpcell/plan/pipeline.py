@@ -12,12 +12,12 @@ from fpcell.cell.model import Cell
 from fpcell.config import load_stage_config
 from fpcell.core.digest import digest_json
 from fpcell.graph.artefact import CourseGraph, GraphArtefact
-from fpcell.graph.build import evaluate
+from fpcell.graph.build import evaluate, flange_targets
 from fpcell.graph.config import graph_config
 from fpcell.graph.status import Status
 from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
 from fpcell.plan.config import PlanConfig, plan_config
-from fpcell.plan.course import CourseMotion, bottlenecks, layered, motion_limits, unwrap_path
+from fpcell.plan.course import CourseMotion, bottlenecks, layered, motion_limits, node_joints, unwrap_path
 from fpcell.plan.dp import plan as dp_plan
 from fpcell.plan.layered import Algorithm, LayeredGraph, MotionLimits, PlanResult
 
@@ -53,27 +53,37 @@ def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: P
         if not res.feasible or not unchecked.any():
             return lg, res
         layers = np.arange(lg.q.shape[0])
-        todo = unchecked[layers, res.node, res.branch]
         q = lg.q[layers, res.node, res.branch]
         q_unwrapped, _ = unwrap_path(cell, q, limits.angular)
         mids = 0.5 * (q_unwrapped[1:] + q_unwrapped[:-1])
         n_r = len(cell.robot.limits.names)
-        node_hit = np.zeros(len(q), bool)
-        if todo.any():
-            node_hit[todo] = world.check(q[todo, :n_r], q[todo, n_r:], include_head_part=True,
-                                         include_positioner=True).collides
-        mid_hit = world.check(mids[:, :n_r], mids[:, n_r:], include_head_part=True, include_positioner=True).collides
         stats.lazy_rounds += 1
-        stats.lazy_checked += int(todo.sum()) + len(mids)
-        unchecked = unchecked.copy()
-        unchecked[layers[todo], res.node[todo], res.branch] = False
-        bad = node_hit.copy()
-        bad[1:] |= mid_hit  # a colliding segment removes its end node (conservative)
-        if not bad.any():
+        # the path's unchecked nodes, and with them every unchecked node of the same layers and
+        # branch (the DP's next choices there), in one batch
+        rows = np.flatnonzero(unchecked[layers, res.node, res.branch])
+        hit_layers = np.zeros(len(q), bool)
+        if rows.size:
+            li, ki = np.nonzero(unchecked[rows, :, res.branch])
+            li = rows[li]
+            qn = lg.q[li, ki, res.branch]
+            hit = world.check(qn[:, :n_r], qn[:, n_r:], include_head_part=True, include_positioner=True).collides
+            stats.lazy_checked += len(li)
+            unchecked = unchecked.copy()
+            unchecked[li, ki, res.branch] = False
+            ok = lg.ok.copy()
+            ok[li[hit], ki[hit], res.branch] = False
+            lg = dataclasses.replace(lg, ok=ok)
+            hit_layers[li[hit]] = True
+        mid_hit = world.check(mids[:, :n_r], mids[:, n_r:], include_head_part=True, include_positioner=True).collides
+        stats.lazy_checked += len(mids)
+        if mid_hit.any():  # a colliding segment removes its end node (conservative)
+            ok = lg.ok.copy()
+            end = np.flatnonzero(mid_hit) + 1
+            ok[end, res.node[end], res.branch] = False
+            lg = dataclasses.replace(lg, ok=ok)
+        path_hit = ~lg.ok[layers, res.node, res.branch]
+        if not path_hit.any():
             return lg, res
-        ok = lg.ok.copy()
-        ok[layers[bad], res.node[bad], res.branch] = False
-        lg = dataclasses.replace(lg, ok=ok)
     raise LazyLimitError(f"the lazy collision loop did not converge in {cfg.lazy_max_rounds} rounds; "
                          "raise plan.lazy_max_rounds or build the graph with graph.collision=exact")
 
@@ -124,12 +134,25 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, source: str, course
     if not stage_passed_test:
         return None, _dead(course, res2 if cfg.refine else res, f"no path passes the {cfg.algorithm.value} "
                            "acceleration test; a finer stage II step or plan.algorithm=velocity may help"), stats
-    q, problem = unwrap_path(cell, lg.q[np.arange(len(res.node)), res.node, res.branch], limits.angular)
+    q = lg.q[np.arange(len(res.node)), res.node, res.branch].copy()
+    q[:, :len(cell.robot.limits.names)] = exact_robot_joints(cell, course.frames, q[:, len(cell.robot.limits.names):],
+                                                              res.branch, q[:, :len(cell.robot.limits.names)])
+    q, problem = unwrap_path(cell, q, limits.angular)
     if problem is not None:
         return None, CourseReport(course.course_id, 0, f"joint winding: {problem}"), stats
     t = np.concatenate([[0.0], np.cumsum(res.dt)])
     motion = CourseMotion(t, q, int(res.branch), res.node.astype(np.int64), bottlenecks(q, res.dt, limits, lg.t_min))
     return motion, None, stats
+
+
+def exact_robot_joints(cell: Cell, frames: np.ndarray, q_P: np.ndarray, branch: int,
+                       q_stored: np.ndarray) -> np.ndarray:
+    """Robot joints (n, 6) recomputed in float64 by IK on the chosen branch (the graph stores
+    float32), on the same turn variant as the stored values, so each knot hits its task frame."""
+    T = flange_targets(cell, frames, q_P[:, None, :])[:, 0]  # per-point grid of one sample
+    q = node_joints(cell, cell.robot.ik(T)[:, branch])
+    turns = np.round((q_stored - q) / (2 * np.pi))
+    return q + 2 * np.pi * turns
 
 
 class LazyLimitError(Exception):
