@@ -254,25 +254,18 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                 d1, d2 = off[u, w, 0], off[u, w, 1]
                 for k1 in range(m1):
                     base, x1, s = k1 * m2, k1 - d1 + p1, p2 - d2
+                    _row_times(Qc, b, base, m2, Pq, x1, s, t_min[i], inv_v, max_step, angular, row)
                     pd, tmax = Pd[b, x1, s:s + m2], t_max[i]
                     bb, bi = best[b, base:base + m2], bw[b, base:base + m2]
-                    if not keep_all:
-                        hope = False  # can any node of the row improve (cost + t_min < best)?
-                        for k2 in range(m2):
-                            hope |= pd[k2] + t_min[i] < bb[k2]
-                        if not hope:
-                            continue
-                    _row_times(Qc, b, base, m2, Pq, x1, s, t_min[i], inv_v, max_step, angular, row)
                     for k2 in range(m2):
                         t = row[k2]
-                        row[k2] = t + pd[k2] if t <= tmax else np.inf
+                        r = t + pd[k2] if t <= tmax else np.inf
+                        row[k2] = r
+                        if r < bb[k2]:
+                            bb[k2] = r
+                            bi[k2] = w
                     if keep_all:
                         R[b, w, base:base + m2] = row
-                    for k2 in range(m2):
-                        r, o = row[k2], bb[k2]
-                        better = r < o
-                        bb[k2] = r if better else o
-                        bi[k2] = w if better else bi[k2]
         reached = False
         for b in range(B):
             for k1 in range(m1):
