@@ -193,3 +193,15 @@ def test_planted_obstacle_changes_only_the_nodes_it_touches(liner, liner_world):
     assert (before.status[changed] == Status.OK).all() and (after.status[changed] == Status.COLLISION).all()
     names = world2.pair_names
     assert all("planted_ball" in names[p] for p in after.pair[changed])
+
+
+def test_worker_processes_give_the_same_graph(liner):
+    cell, path = liner
+    section = load_stage_config("graph", cell_process_file=cell.process_file,
+                                overrides=["graph.positioner=[{step_deg: 20}]"])
+    one, _, _ = build_graph(path, "sha256:" + "0" * 64, cell, section, "test", jobs=1)
+    two, _, _ = build_graph(path, "sha256:" + "0" * 64, cell, section, "test", jobs=2)
+    for a, b in zip(one.courses, two.courses):
+        for f in ("q_R", "status", "turns", "pair", "counts"):
+            assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=f == "q_R")
+    assert one.envelope == two.envelope

@@ -13,22 +13,24 @@ from fpcell.plan.layered import LayeredGraph, MotionLimits, PlanResult
 
 def master_slave(cell: Cell, graph: LayeredGraph, limits: MotionLimits, frames: np.ndarray,
                  grid: np.ndarray) -> tuple[PlanResult, int]:
-    """Per task point the positioner sample (of the shared ``grid`` (M, nP)) whose part pose turns
-    the task normal most directly towards the robot's shoulder; then the IK branch that is
-    admissible at every point and fastest. Returns the result (edge times by the same rule as the
-    DP) and the number of segments whose joint steps exceed ``max_step`` (the heuristic ignores it)."""
+    """Per IK branch and task point, the admissible positioner sample (of the shared ``grid``
+    (M, nP)) whose part pose turns the task normal most directly towards the robot's shoulder;
+    the fastest branch admissible at every point wins. Returns the result (edge times by the same
+    rule as the DP) and the number of segments whose joint steps exceed ``max_step`` (the
+    heuristic ignores continuity)."""
     T = part_poses(cell, grid)  # (M, 4, 4) part in the robot base
     shoulder = np.array([0.0, 0.0, getattr(cell.robot.kinematics, "c1", 0.0)])
     p = np.einsum("kab,nb->nka", T[:, :3, :3], frames[:, :3, 3]) + T[None, :, :3, 3]
     z = np.einsum("kab,nb->nka", T[:, :3, :3], frames[:, :3, 2])
     to_robot = shoulder - p
     to_robot /= np.linalg.norm(to_robot, axis=2, keepdims=True)
-    node = np.argmax(np.einsum("nka,nka->nk", z, to_robot), axis=1)
+    facing = np.einsum("nka,nka->nk", z, to_robot)
     layers = np.arange(len(frames))
     best, best_steps = None, 0
     for b in range(graph.q.shape[2]):
-        if not graph.ok[layers, node, b].all():
+        if not graph.ok[:, :, b].any(axis=1).all():
             continue
+        node = np.argmax(np.where(graph.ok[:, :, b], facing, -np.inf), axis=1)
         dt = path_times(graph, limits, node, b)
         if best is None or dt.sum() < best.total:
             d = np.diff(graph.q[layers, node, b], axis=0)

@@ -9,9 +9,9 @@ window offsets of each layer. Three variants (``Algorithm``):
   STORED best predecessor of j and Δt into j its stored edge time (greedy: a predecessor that
   loses at j is never reconsidered, so a feasible or cheaper path can be missed).
 - ``exact``: test (17) on every consecutive triple. The DP state is the pair (j, k) of
-  consecutive nodes, windowed like the edges; a state's predecessor pairs (h, j) are scanned in
-  ascending cost and the first that passes (17) is the optimum. Time and memory ∝ n·M·W·B
-  (·log W for the sort, ·W at worst for the scan), W = window size.
+  consecutive nodes, windowed like the edges; a state takes the cheapest predecessor pair (h, j)
+  that passes (17) — tested first, and only if it fails are the others scanned. Memory ∝ n·M·W·B,
+  time ∝ n·M·W·B·J, up to ·W where the cheapest pair fails, W = window size.
 
 Acceleration test (17), for every joint c, edge times t1 (into the middle node) and t2 (out):
 |2 / (t1 + t2) · (Δq2_c / t2 − Δq1_c / t1)| ≤ acceleration_c.
@@ -326,9 +326,7 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
     Pq = np.empty((B, J, m1 + 2 * p1, m2 + 2 * p2))
     Pd = np.empty((B, m1 + 2 * p1, m2 + 2 * p2))
     keep = np.empty((B, M))
-    order = np.empty((B, M, W), np.int64)
-    nfin = np.zeros((B, M), np.int64)
-    key = np.empty(W)
+    hbest = np.empty((B, M), np.int64)
     row = np.empty(m2)
     d = np.empty(J)
     if not ok[0].any():
@@ -343,19 +341,15 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
             for b in range(B):
                 for j in range(M):
                     keep[b, j] = 0.0 if ok[0, j, b] else np.inf
-        else:
+        else:  # the cheapest pair into each node j, the first in window order among equals
             nwp = noff[win[i - 1]]
             for b in range(B):
                 for j in range(M):
+                    hbest[b, j], e = -1, np.inf
                     for h in range(nwp):
-                        key[h] = Ep[b, h, j]
-                    o = np.argsort(key[:nwp], kind="mergesort")
-                    cnt = 0
-                    while cnt < nwp and key[o[cnt]] < np.inf:
-                        order[b, j, cnt] = o[cnt]
-                        cnt += 1
-                    nfin[b, j] = cnt
-                    keep[b, j] = 0.0 if cnt > 0 else np.inf
+                        if Ep[b, h, j] < e:
+                            hbest[b, j], e = h, Ep[b, h, j]
+                    keep[b, j] = 0.0 if e < np.inf else np.inf
         Qp, Qc = Q[(i - 1) % 2], Q[i % 2]
         _transpose(q, i, Qc)
         _pad(Qp.reshape(B * J, M), dims, wrap, p1, p2, 0.0, Pq.reshape(B * J, Pq.shape[2], Pq.shape[3]))
@@ -383,16 +377,19 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                     if i == 1:
                         Ec[b, w, k] = t
                     else:
-                        found = -1
-                        for s in range(nfin[b, j]):
-                            h = order[b, j, s]
-                            if _accel_ok(d, t, Vp[b, h, j], Tp[b, h, j], acc):
-                                found = h
-                                break
-                        if found < 0:
-                            continue
-                        Ec[b, w, k] = Ep[b, found, j] + t
-                        ptr[i, b, w, k] = found
+                        h = hbest[b, j]
+                        if not _accel_ok(d, t, Vp[b, h, j], Tp[b, h, j], acc):
+                            # the cheapest pair fails (17): the cheapest that passes, the first in
+                            # window order among equals (a test only where a pair improves)
+                            h, e = -1, np.inf
+                            for x in range(nwp):
+                                if Ep[b, x, j] < e and x != hbest[b, j] and \
+                                        _accel_ok(d, t, Vp[b, x, j], Tp[b, x, j], acc):
+                                    h, e = x, Ep[b, x, j]
+                            if h < 0:
+                                continue
+                        Ec[b, w, k] = Ep[b, h, j] + t
+                        ptr[i, b, w, k] = h
                     reached = True
                     Tc[b, w, k] = t
                     for c in range(J):
