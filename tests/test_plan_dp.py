@@ -3,8 +3,8 @@
 References: every edge is judged pair by pair from the LayeredGraph rules; ``velocity`` and
 ``exact`` are checked by enumerating every path; ``paper`` by a loop-by-loop transcription of
 seed 000 Algorithm 2 (ties: the predecessor of the smallest lattice move wins, the final node is
-the lowest branch, then the lowest index). Random graphs use dyadic joint values and power-of-two velocities
-so that both sides compute the same floating-point edge times.
+the lowest branch, then the lowest index). Random graphs use dyadic joint values and power-of-two
+velocities so that both sides compute the same floating-point edge times.
 """
 
 import itertools
@@ -51,7 +51,7 @@ def ref_rank(g, i, j, k):
 
 def ref_edges(g, lim):
     """Per layer i ≥ 1: time[i][j][k][b] (inf: no edge), dq[i][j][k][b] (J,) and the first failed
-    rule reason[i][j][k][b] (None: an edge)."""
+    rule reason[i][j][k][b] (None: an edge, or j not ok)."""
     n, M, B, J = g.shape
     time, dq, reason = [None], [None], [None]
     for i in range(1, n):
@@ -135,8 +135,7 @@ def brute(g, lim, edges, accel):
 def ref_paper(g, lim, edges):
     """Seed 000 Algorithm 2 loop by loop, per branch: D(k, i) = min_j D(j, i−1) + dist, the
     acceleration test from the third layer on with L(P(j, i−1), i−2); argmin ties to the smallest
-    lattice move. Returns (D_min, k0 path,
-    branch, dead layer, reached (M, B) at dead − 1)."""
+    lattice move. Returns (D_min, path k0, branch, dead layer, reached (M, B) at dead − 1)."""
     time, dq, _ = edges
     n, M, B, J = g.shape
     tables = []
@@ -187,10 +186,12 @@ def ref_paper(g, lim, edges):
 
 @st.composite
 def cases(draw):
+    """A random (LayeredGraph, MotionLimits): 3–6 layers, M = 2–6 over a 1- or 2-axis lattice
+    (each axis wrapping or not), 1–3 branches and joints, random windows, ok masks and bounds."""
     two_axis = draw(st.booleans())
     dims = draw(st.sampled_from([(2, 2), (2, 3), (3, 2)])) if two_axis else (draw(st.integers(2, 6)),)
     M = int(np.prod(dims))
-    n = draw(st.integers(3, 6 if M <= 6 else 4))
+    n = draw(st.integers(3, 6))
     B, J = draw(st.integers(1, 3)), draw(st.integers(1, 3))
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     nP = len(dims)

@@ -13,8 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from fpcell.kinematics.branches import wrap as wrap_angle
-from fpcell.plan.dp import binding_counts, path_times, pred_table, window_offsets
+from fpcell.plan.dp import binding_counts, edge_steps, edge_times, path_times, pred_table, window_offsets
 from fpcell.plan.layered import LayeredGraph, MotionLimits, PlanResult
 
 
@@ -24,7 +23,6 @@ def edge_list(graph: LayeredGraph, limits: MotionLimits) -> tuple[np.ndarray, np
     n, M, B, J = graph.shape
     off, noff, win = window_offsets(graph)
     ids = np.arange(n * M * B, dtype=np.int64).reshape(n, M, B)
-    inv_v = 1.0 / limits.velocity
     first, last = ids[0][graph.ok[0]], ids[n - 1][graph.ok[n - 1]]
     tails, heads, weights = [np.full(len(first), n * M * B)], [first], [np.zeros(len(first))]
     pairs = {}
@@ -37,11 +35,9 @@ def edge_list(graph: LayeredGraph, limits: MotionLimits) -> tuple[np.ndarray, np
         k, j = pairs[u]
         p, b = np.nonzero(graph.ok[i][k] & graph.ok[i - 1][j])
         k, j = k[p], j[p]
-        d = graph.q[i, k, b] - graph.q[i - 1, j, b]
-        d[:, limits.angular] = wrap_angle(d[:, limits.angular])
-        a = np.abs(d)
-        t = np.maximum(np.max(a * inv_v, axis=1, initial=0.0), graph.t_min[i])
-        keep = (a <= limits.max_step).all(axis=1) & (t <= graph.t_max[i])
+        d = edge_steps(graph, limits, i, k, j, b)
+        t = edge_times(graph, limits, i, d)
+        keep = (np.abs(d) <= limits.max_step).all(axis=1) & (t <= graph.t_max[i])
         tails.append(ids[i - 1, j[keep], b[keep]])
         heads.append(ids[i, k[keep], b[keep]])
         weights.append(t[keep])

@@ -1,9 +1,10 @@
 """Dynamic-programming kernels over a layered graph (seed 000 §4.2.1, eqs. (15)–(19), Algorithm 2).
 
 D(k, i) = min_j D(j, i − 1) + Δt(j → k)  (19), edge time (15) with the process bounds, over the
-window offsets of each layer. Three variants (``Algorithm``):
+window offsets of each layer; free start node in layer 0, free end node in layer n − 1, one branch
+per course. Three variants (``Algorithm``):
 
-- ``velocity``: no acceleration test; free start node in layer 0 and free end node in layer n − 1.
+- ``velocity``: no acceleration test. Memory: the predecessors, n·M·B int32.
 - ``paper``: Algorithm 2 as the seed gives it — from layer 2 on (the text's third column) a
   candidate j → k must pass the acceleration test (17) on (P(j, i − 1), j, k), P being the
   STORED best predecessor of j and Δt into j its stored edge time (greedy: a predecessor that
@@ -169,25 +170,28 @@ def _pred(k1, k2, d1, d2, dims):
 
 
 @njit(cache=True)
-def _delta(q, i, j, k, b, inv_v, angular, t_min, d):
-    """Δq (J,) rad of edge (j, i − 1) → (k, i) into d; returns its time (15) with t_min."""
+def _velocity(q, i, j, k, b, inv_v, angular, t_min, v):
+    """Time (15) with t_min of edge (j, i − 1) → (k, i), returned, and its joint velocities
+    Δq / Δt (J,) rad/s into v."""
     t = t_min
     for c in range(q.shape[3]):
         x = q[i, k, b, c] - q[i - 1, j, b, c]
         if angular[c]:
             x -= TWO_PI * math.ceil((x - PI) * INV_TWO_PI)
-        d[c] = x
+        v[c] = x
         a = abs(x) * inv_v[c]
         t = a if a > t else t
+    for c in range(q.shape[3]):
+        v[c] /= t
     return t
 
 
 @njit(cache=True)
-def _accel_ok(d2, t2, v1, t1, acc):
-    """Acceleration test (17): Δq2 (J,) over t2 after the velocity v1 = Δq1 / t1 (J,)."""
+def _accel_ok(v2, t2, v1, t1, acc):
+    """Acceleration test (17) of the joint velocities v1 (J,) over t1 then v2 over t2."""
     s = 2.0 / (t1 + t2)
-    for c in range(d2.shape[0]):
-        if not abs(s * (d2[c] / t2 - v1[c])) <= acc[c]:
+    for c in range(v2.shape[0]):
+        if not abs(s * (v2[c] - v1[c])) <= acc[c]:
             return False
     return True
 
@@ -227,7 +231,7 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
     best = np.empty((B, M))
     bw = np.empty((B, M), np.int64)
     row = np.empty(m2)
-    d = np.empty(J)
+    v = np.empty(J)
     reached = False
     for k in range(M):
         for b in range(B):
@@ -278,24 +282,23 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                     j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
                     r = best[b, k]
                     if keep_all:
-                        t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
-                        if test and not _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
+                        t = _velocity(q, i, j, k, b, inv_v, angular, t_min[i], v)
+                        if test and not _accel_ok(v, t, Vp[b, j], Tp[b, j], acc):
                             # the best candidate fails (17): the cheapest that passes, the first in
                             # window order among equals (a test only where a candidate improves)
                             w, r = -1, np.inf
                             for x in range(nw):
                                 if R[b, x, k] < r and x != bw[b, k]:
                                     j = _pred(k1, k2, off[u, x, 0], off[u, x, 1], dims)
-                                    t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
-                                    if _accel_ok(d, t, Vp[b, j], Tp[b, j], acc):
+                                    t = _velocity(q, i, j, k, b, inv_v, angular, t_min[i], v)
+                                    if _accel_ok(v, t, Vp[b, j], Tp[b, j], acc):
                                         w, r = x, R[b, x, k]
                             if w < 0:
                                 continue
                             j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
-                            t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
+                            t = _velocity(q, i, j, k, b, inv_v, angular, t_min[i], v)
                         Tc[b, k] = t
-                        for c in range(J):
-                            Vc[b, k, c] = d[c] / t
+                        Vc[b, k] = v
                     Dc[b, k] = r
                     P[i, k, b] = j
                     reached = True
@@ -328,7 +331,7 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
     keep = np.empty((B, M))
     hbest = np.empty((B, M), np.int64)
     row = np.empty(m2)
-    d = np.empty(J)
+    v = np.empty(J)
     if not ok[0].any():
         return ptr, E[0], 0
     for i in range(1, n):
@@ -368,23 +371,23 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
         reached = False
         for b in range(B):
             for w in range(nw):
-                for k in range(M):
+                for k1, k2 in np.ndindex(m1, m2):
+                    k = k1 * m2 + k2
                     if not ok[i, k, b] or TT[b, w, k] == np.inf:
                         continue
-                    k1, k2 = divmod(k, m2)
                     j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims)
-                    t = _delta(q, i, j, k, b, inv_v, angular, t_min[i], d)
+                    t = _velocity(q, i, j, k, b, inv_v, angular, t_min[i], v)
                     if i == 1:
                         Ec[b, w, k] = t
                     else:
                         h = hbest[b, j]
-                        if not _accel_ok(d, t, Vp[b, h, j], Tp[b, h, j], acc):
+                        if not _accel_ok(v, t, Vp[b, h, j], Tp[b, h, j], acc):
                             # the cheapest pair fails (17): the cheapest that passes, the first in
                             # window order among equals (a test only where a pair improves)
                             h, e = -1, np.inf
                             for x in range(nwp):
                                 if Ep[b, x, j] < e and x != hbest[b, j] and \
-                                        _accel_ok(d, t, Vp[b, x, j], Tp[b, x, j], acc):
+                                        _accel_ok(v, t, Vp[b, x, j], Tp[b, x, j], acc):
                                     h, e = x, Ep[b, x, j]
                             if h < 0:
                                 continue
@@ -392,8 +395,7 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                         ptr[i, b, w, k] = h
                     reached = True
                     Tc[b, w, k] = t
-                    for c in range(J):
-                        Vc[b, w, k, c] = d[c] / t
+                    Vc[b, w, k] = v
         if not reached:
             return ptr, Ep, i
     return ptr, E[(n - 1) % 2], -1
@@ -410,13 +412,13 @@ def pred_table(graph: LayeredGraph, off: np.ndarray, nw: int) -> np.ndarray:
     return np.where(inside, j1 * m2 + j2, -1)
 
 
-def _times(graph: LayeredGraph, limits: MotionLimits, layer, d: np.ndarray) -> np.ndarray:
+def edge_times(graph: LayeredGraph, limits: MotionLimits, layer, d: np.ndarray) -> np.ndarray:
     """Edge times (…,) s of steps d (…, J) into layer (15), with t_min."""
     t = np.max(np.abs(d) * (1.0 / limits.velocity), axis=-1, initial=0.0)
     return np.maximum(t, graph.t_min[layer])
 
 
-def _steps(graph: LayeredGraph, limits: MotionLimits, layer, k, j, b) -> np.ndarray:
+def edge_steps(graph: LayeredGraph, limits: MotionLimits, layer, k, j, b) -> np.ndarray:
     """Δq (…, J) rad of edges (j, layer − 1) → (k, layer) on branches b, angular joints wrapped."""
     d = graph.q[layer, k, b] - graph.q[np.asarray(layer) - 1, j, b]
     d[..., limits.angular] = wrap_diff(d[..., limits.angular])
@@ -426,7 +428,7 @@ def _steps(graph: LayeredGraph, limits: MotionLimits, layer, k, j, b) -> np.ndar
 def path_times(graph: LayeredGraph, limits: MotionLimits, node: np.ndarray, branch: int) -> np.ndarray:
     """Edge times (n − 1,) s of a node sequence (15), with t_min (no feasibility check)."""
     layer = np.arange(1, len(node))
-    return _times(graph, limits, layer, _steps(graph, limits, layer, node[1:], node[:-1], branch))
+    return edge_times(graph, limits, layer, edge_steps(graph, limits, layer, node[1:], node[:-1], branch))
 
 
 def binding_counts(graph: LayeredGraph, limits: MotionLimits, layer: int, reached) -> dict[str, int]:
@@ -448,9 +450,9 @@ def binding_counts(graph: LayeredGraph, limits: MotionLimits, layer: int, reache
     live = reached[j[p], b]
     k, j, b = k[p][live], j[p][live], b[live]
     counts["window"] = int((nreach * ok.sum(axis=0)).sum()) - len(k)
-    d = _steps(graph, limits, layer, k, j, b)
+    d = edge_steps(graph, limits, layer, k, j, b)
     step = ~(np.abs(d) <= limits.max_step).all(axis=1)
-    slow = ~step & (_times(graph, limits, layer, d) > graph.t_max[layer])
+    slow = ~step & (edge_times(graph, limits, layer, d) > graph.t_max[layer])
     counts["step"] = int(step.sum())
     counts["time"] = int(slow.sum())
     counts["acceleration"] = len(k) - counts["step"] - counts["time"]
