@@ -11,7 +11,6 @@ full speed); fp-smooth makes them executable.
 import argparse
 import time
 
-import numpy as np
 
 from fpcell.cam.pipeline import build_path
 from fpcell.cell.collision import CollisionWorld

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from fpcell.cam.artefact import read_path
 from fpcell.cam.pipeline import build_path
 from fpcell.cell.model import load_cell
 from fpcell.config import load_stage_config

@@ -14,7 +14,6 @@ from fpcell.cell.model import load_cell
 from fpcell.cli.graph import main as fp_graph
 from fpcell.cli.path import main as fp_path
 from fpcell.cli.plan import main as fp_plan
-from fpcell.core import se3
 from fpcell.graph.build import flange_targets
 from fpcell.io import read_trajectory
 

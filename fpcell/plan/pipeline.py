@@ -9,7 +9,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpcell.cell.model import Cell
-from fpcell.config import load_stage_config
 from fpcell.core.digest import digest_json
 from fpcell.graph.artefact import CourseGraph, GraphArtefact
 from fpcell.graph.build import evaluate, flange_targets
@@ -61,7 +60,6 @@ def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: P
         # the path's unchecked nodes, and with them every unchecked node of the same layers and
         # branch (the DP's next choices there), in one batch
         rows = np.flatnonzero(unchecked[layers, res.node, res.branch])
-        hit_layers = np.zeros(len(q), bool)
         if rows.size:
             li, ki = np.nonzero(unchecked[rows, :, res.branch])
             li = rows[li]
@@ -73,7 +71,6 @@ def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: P
             ok = lg.ok.copy()
             ok[li[hit], ki[hit], res.branch] = False
             lg = dataclasses.replace(lg, ok=ok)
-            hit_layers[li[hit]] = True
         mid_hit = world.check(mids[:, :n_r], mids[:, n_r:], include_head_part=True, include_positioner=True).collides
         stats.lazy_checked += len(mids)
         if mid_hit.any():  # a colliding segment removes its end node (conservative)
@@ -135,8 +132,8 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, source: str, course
         return None, _dead(course, res2 if cfg.refine else res, f"no path passes the {cfg.algorithm.value} "
                            "acceleration test; a finer stage II step or plan.algorithm=velocity may help"), stats
     q = lg.q[np.arange(len(res.node)), res.node, res.branch].copy()
-    q[:, :len(cell.robot.limits.names)] = exact_robot_joints(cell, course.frames, q[:, len(cell.robot.limits.names):],
-                                                              res.branch, q[:, :len(cell.robot.limits.names)])
+    n_r = len(cell.robot.limits.names)
+    q[:, :n_r] = exact_robot_joints(cell, course.frames, q[:, n_r:], res.branch, q[:, :n_r])
     q, problem = unwrap_path(cell, q, limits.angular)
     if problem is not None:
         return None, CourseReport(course.course_id, 0, f"joint winding: {problem}"), stats
