@@ -208,6 +208,22 @@ def _pads(off, noff):
 
 
 @njit(cache=True)
+def _live(ok_row, d_row):
+    """True when a branch of a layer has an admissible node and its previous layer a reached one."""
+    any_ok = False
+    for x in ok_row:
+        if x:
+            any_ok = True
+            break
+    if not any_ok:
+        return False
+    for d in d_row:
+        if d < np.inf:
+            return True
+    return False
+
+
+@njit(cache=True)
 def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win, test_from):
     """Node DP (19); from layer test_from on, test (17) against the stored predecessor.
 
@@ -254,6 +270,8 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
         best[:] = np.inf
         bw[:] = -1
         for b in range(B):
+            if not _live(ok[i, :, b], Dp[b]):
+                continue  # no admissible node here or none reached before: nothing to relax
             for w in range(nw):
                 d1, d2 = off[u, w, 0], off[u, w, 1]
                 for k1 in range(m1):
