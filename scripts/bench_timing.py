@@ -1,8 +1,9 @@
 """Benchmark of fpcell.motion.retime on a synthetic 7-joint course (no cell needed).
 
 Course: n knots of a robot (6 joints) + turntable (1 joint) following a curve; each joint is a sum of
-three sinusoids of the course parameter with seeded random amplitudes and phases (total swings of a
-few radians). Initial intervals h0 ∝ the largest joint step (chord length in joint space). Limits are
+three sinusoids of the course parameter s with seeded random amplitudes and phases (swings of 1–2
+rad); s = (1 − cos πu)/2 with u uniform, so the path leaves and reaches rest smoothly (a rest-to-rest
+spline through a path that starts at full slope would brake within its first interval). Initial intervals h0 equal (u is the time-like parameter). Limits are
 those of a mid-size industrial robot and a turntable. Reported: the feasible scaled time (seed 001
 §III.H), the optimised time, compute time, SLSQP iterations and dense-sample (1 ms) violations, for
 (a) the 1,000-knot course, time-optimal (k_J = 0) and time-jerk (k_J > 0); (b) the window length
@@ -26,13 +27,12 @@ LIMITS = JointLimits(velocity=np.array([2.3, 2.3, 2.3, 5.2, 5.2, 7.0, 1.6]),
 def course(n, seed=0):
     """Knots q (n, 7) rad and initial intervals h0 (n − 1,) s of a smooth synthetic course."""
     rng = np.random.default_rng(seed)
-    s = np.linspace(0.0, 1.0, n)[:, None]
+    s = (0.5 - 0.5 * np.cos(np.pi * np.linspace(0.0, 1.0, n)))[:, None]  # at rest at both ends
     freq = np.array([1.0, 2.5, 5.0])
     amp = rng.uniform(0.1, 0.8, (3, 7)) / freq[:, None]
     phase = rng.uniform(0, 2 * np.pi, (3, 7))
     q = sum(amp[k] * np.sin(2 * np.pi * freq[k] * s + phase[k]) for k in range(3))
-    h0 = np.abs(np.diff(q, axis=0)).max(axis=1) + 1e-6
-    return q, h0
+    return q, np.ones(n - 1)
 
 
 def run(label, q, h0, **kwargs):

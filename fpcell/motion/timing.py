@@ -31,6 +31,9 @@ from fpcell.motion.spline import CubicSpline, fit, interval_peaks, knot_accelera
 VERIFY_DT = 1e-3  # s, dense-sample period of the verification
 VERIFY_RTOL = 1e-9  # a sample violates when |x| > limit·(1 + VERIFY_RTOL)
 ACCEPT_RTOL = 1e-6  # a window result may exceed a limit by this much before the final rescale
+STEP_BOX = np.log(4.0)  # a window solve keeps each log interval within ±STEP_BOX of its start
+SCREEN = 1.5 * STEP_BOX  # constraints with g above this at a window's start are left out
+TINY_RATIO = 1e-6  # |x|/limit below this counts as zero (its constraint is inactive)
 
 
 @dataclass(frozen=True)
@@ -121,8 +124,11 @@ def _knot_velocities(h, q, M):
 class _Window:
     """Local clamped spline over m intervals with variables h[cols]; values and analytic gradients.
 
-    Constraints c ≥ 0 are 1 ∓ x/limit for x: interior knot velocities, knot accelerations, interval
-    jerks, and interval vertex velocities (0 where the acceleration does not cross zero inside).
+    For x/limit = r of x: interior knot velocities, knot accelerations, interval jerks, and interval
+    vertex velocities (0 where the acceleration does not cross zero inside), of time order k = 1, 2,
+    3, 1, the constraints are g = −log|r|/k ≥ 0: a uniform scaling of all intervals by λ adds exactly
+    log λ to every g, which keeps the constraints close to linear in log h. Only the rows in
+    `self.rows` (a boolean mask, set by the caller) go to the solver.
     """
 
     def __init__(self, h, q, v_start, v_end, cols, limits, k_T, k_J):
@@ -166,9 +172,12 @@ class _Window:
         dratio = [np.moveaxis(g * s, 1, 2).reshape(-1, w) for g, s in zip(grads, self.inv)]
         r = np.concatenate([v.ravel() for v in ratio])
         dr = np.concatenate(dratio)
-        self.c = np.concatenate([1 - r, 1 + r])
-        self.dc = np.concatenate([-dr, dr])
-        self.peak = max(np.abs(r).max(), 0.0)
+        order = np.concatenate([np.full(v.size, k) for v, k in zip(values, (1, 2, 3, 1))])
+        self.r2 = r**2
+        live = self.r2 > TINY_RATIO**2
+        safe = np.where(live, r, 1.0)
+        self.g = -np.log(np.maximum(self.r2, TINY_RATIO**2)) / (2 * order)
+        self.dg = np.where(live[:, None], -dr / (order * safe)[:, None], 0.0)
         self.f = self.k_T * x.sum() + self.k_J * (h[:, None] * jerk**2).sum()
         self.df = self.k_T + self.k_J * (np.einsum("ij,ikj->k", 2 * hc * jerk, djerk) + (jerk[cols] ** 2).sum(1))
         self.x = x.copy()
@@ -179,11 +188,11 @@ class _Window:
 
     def constraint(self, x):
         self._evaluate(x)
-        return self.c
+        return self.g[self.rows]
 
     def jacobian(self, x):
         self._evaluate(x)
-        return self.dc
+        return self.dg[self.rows]
 
 
 def _windows(n_intervals, window):
@@ -200,41 +209,76 @@ def _objective(h, q, k_T, k_J):
     return k_T * h.sum() + k_J * (np.diff(spline.t)[:, None] * (6 * spline.coeffs[:, 3]) ** 2).sum()
 
 
-def _optimise(h, q, limits, k_T, k_J, min_interval, window, margin, max_sweeps, rtol):
-    """Windowed SLSQP sweeps from the feasible intervals h; returns (h, iterations, sweeps)."""
+def _solve_window(local, h_start, min_interval, ftol):
+    """SLSQP on one window from h_start (s), in the variables y = log(h/h_start), with the
+    constraints that the box |y| ≤ STEP_BOX can make active (g ≤ SCREEN at the start; a uniform
+    scaling within the box changes g by at most STEP_BOX), adding any that the result violates and
+    re-solving; returns (h, iterations), h None when no feasible improvement was found."""
+    f0, _ = local.objective(h_start)
+    local.rows = local.g <= SCREEN
+    slack = np.minimum(local.g, 0.0)  # rows the start already exceeds by a hair may stay so
+
+    def objective(y):
+        h = np.exp(y) * h_start
+        f, df = local.objective(h)
+        return f / f0, df * h / f0
+
+    def constraint(y):
+        return local.constraint(np.exp(y) * h_start) - slack[local.rows]
+
+    def jacobian(y):
+        h = np.exp(y) * h_start
+        return local.jacobian(h) * h
+
+    bounds = [(max(lo, -STEP_BOX), STEP_BOX) for lo in np.log(min_interval / h_start)]
+    iterations = 0
+    for _ in range(3):
+        res = minimize(objective, np.zeros(len(h_start)), jac=True, method="SLSQP", bounds=bounds,
+                       constraints=[{"type": "ineq", "fun": constraint, "jac": jacobian}],
+                       options={"maxiter": 100, "ftol": ftol})
+        iterations += res.nit
+        h = np.maximum(np.exp(res.x) * h_start, min_interval)
+        local.objective(h)
+        violated = (local.r2 > (1 + ACCEPT_RTOL) ** 2) & ~local.rows
+        if not violated.any():
+            return (h if local.f < f0 and local.r2.max() <= (1 + ACCEPT_RTOL) ** 2 else None), iterations
+        local.rows |= local.g <= SCREEN
+    return None, iterations
+
+
+def _optimise(h, q, limits, k_T, k_J, min_interval, window, margin, max_sweeps, rtol, ftol=1e-8):
+    """Windowed SLSQP sweeps from the feasible intervals h; returns (h, iterations, sweeps).
+
+    A window is solved again in a sweep only if an interval within its reach changed in the last one.
+    """
     h = h.copy()
     n_int = len(h)
     zero = np.zeros(q.shape[1])
+    dirty = np.ones(n_int, dtype=bool)
     iterations = sweeps = 0
     best = _objective(h, q, k_T, k_J)
     for sweeps in range(1, max_sweeps + 1):
+        changed = np.zeros(n_int, dtype=bool)
         for a in _windows(n_int, window):
             b = min(a + window, n_int)
             lo, hi = max(a - margin, 0), min(b + margin, n_int)
-            M = knot_accelerations(h, q, zero, zero)
-            v = _knot_velocities(h, q, M)
+            if not dirty[lo:hi].any():
+                continue
+            v = _knot_velocities(h, q, knot_accelerations(h, q, zero, zero))
             local = _Window(h[lo:hi].copy(), q[lo:hi + 1], v[lo], v[hi], np.arange(a - lo, b - lo),
                             limits, k_T, k_J)
-            x0 = h[a:b].copy()
-            f0, _ = local.objective(x0)
-            scale = 1 / f0
-            def scaled(x):
-                f, df = local.objective(x)
-                return f * scale, df * scale
-
-            res = minimize(scaled, x0, jac=True, method="SLSQP",
-                           bounds=[(min_interval, None)] * (b - a),
-                           constraints=[{"type": "ineq", "fun": local.constraint, "jac": local.jacobian}],
-                           options={"maxiter": 100, "ftol": 1e-10})
-            iterations += res.nit
-            local._evaluate(res.x)
-            if local.f < f0 and local.peak <= 1 + ACCEPT_RTOL and (res.x >= min_interval).all():
-                h[a:b] = res.x
+            x, nit = _solve_window(local, h[a:b].copy(), min_interval, ftol)
+            iterations += nit
+            if x is not None:
+                changed[a:b] |= np.abs(x - h[a:b]) > rtol * h[a:b]
+                h[a:b] = x
         value = _objective(h, q, k_T, k_J)
         improved = best - value
         best = min(best, value)
         if improved <= rtol * best:
             break
+        reach = window + margin
+        dirty = np.convolve(changed, np.ones(2 * reach + 1), mode="same") > 0
     return h, iterations, sweeps
 
 
