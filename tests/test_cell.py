@@ -106,3 +106,12 @@ def test_link_shapes_follow_the_chain():
     robot = cell.robot
     assert len(robot.link_shapes) == robot.chain.n_joints + 1
     assert sum(len(s) for s in robot.link_shapes[1:]) >= robot.chain.n_joints - 1  # most links have geometry
+
+
+def test_output_folder_named_like_a_cell_does_not_shadow_it(tmp_path, monkeypatch):
+    (tmp_path / "planar-2r").mkdir()  # e.g. build/planar-2r next to the user's shell
+    monkeypatch.chdir(tmp_path)
+    assert resolve_cell_dir("planar-2r") == CELLS_DIR / "planar-2r"
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ConfigError, match="no cell.yaml in this directory"):
+        resolve_cell_dir("empty")

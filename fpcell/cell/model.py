@@ -153,10 +153,12 @@ def resolve_cell_dir(name_or_path: str | Path) -> Path:
     p = Path(name_or_path)
     if p.is_file() and p.name == "cell.yaml":
         return p.parent
-    if p.is_dir():
+    if (p / "cell.yaml").is_file():
         return p
-    if (CELLS_DIR / str(name_or_path)).is_dir():
+    if (CELLS_DIR / str(name_or_path) / "cell.yaml").is_file():
         return CELLS_DIR / str(name_or_path)
+    if p.is_dir():
+        raise ConfigError(f"{p}: no cell.yaml in this directory; give a cell directory or a reference cell name")
     known = ", ".join(sorted(d.name for d in CELLS_DIR.iterdir() if (d / "cell.yaml").is_file())) \
         if CELLS_DIR.is_dir() else "none"
     raise ConfigError(f"{name_or_path}: no such cell directory or reference cell (reference cells: {known})")

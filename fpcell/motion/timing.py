@@ -31,8 +31,8 @@ from fpcell.motion.spline import CubicSpline, fit, interval_peaks, knot_accelera
 VERIFY_DT = 1e-3  # s, dense-sample period of the verification
 VERIFY_RTOL = 1e-9  # a sample violates when |x| > limit·(1 + VERIFY_RTOL)
 ACCEPT_RTOL = 1e-6  # a window result may exceed a limit by this much before the final rescale
-STEP_BOX = np.log(4.0)  # a window solve keeps each log interval within ±STEP_BOX of its start
-SCREEN = 1.5 * STEP_BOX  # constraints with g above this at a window's start are left out
+STEP_BOX = np.log(2.0)  # a window solve keeps each log interval within ±STEP_BOX of its start
+SCREEN = STEP_BOX  # constraints with g above this at a window's start are left out
 TINY_RATIO = 1e-6  # |x|/limit below this counts as zero (its constraint is inactive)
 
 

@@ -1,0 +1,149 @@
+"""Cubic-spline identities and the time-jerk optimal retiming (fpcell.motion)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import fpcell.motion.timing as timing
+from fpcell.motion import JointLimits, TimingStatus, fit, interval_peaks, jerk_integral, retime, verify
+
+INF = np.inf
+
+
+def random_spline(seed, n=9, J=3, v_ends=True):
+    rng = np.random.default_rng(seed)
+    t = np.concatenate([[0.0], np.cumsum(rng.uniform(0.2, 1.5, n - 1))])
+    q = np.cumsum(rng.normal(size=(n, J)), axis=0)
+    v0, v1 = (rng.normal(size=J), rng.normal(size=J)) if v_ends else (None, None)
+    return fit(t, q, v0, v1), v0, v1
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_spline_interpolates_and_is_c2(seed):
+    spline, _, _ = random_spline(seed)
+    inner = spline.t[1:-1]
+    np.testing.assert_allclose(spline.evaluate(spline.t), spline.q, atol=1e-9)
+    for order in (0, 1, 2):
+        left = spline.evaluate(inner - 1e-12 * 0, order)  # right-hand pieces at the knots
+        c = spline.coeffs[:-1]
+        h = np.diff(spline.t)[:-1, None]
+        s = h
+        end = [c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3])),
+               c[:, 1] + s * (2 * c[:, 2] + 3 * s * c[:, 3]),
+               2 * c[:, 2] + 6 * s * c[:, 3]][order]
+        np.testing.assert_allclose(end, left, atol=1e-9 * (1 + np.abs(left).max()))
+
+
+def test_spline_end_velocities_clamped():
+    spline, v0, v1 = random_spline(4)
+    np.testing.assert_allclose(spline.evaluate(spline.t[[0, -1]], 1), [v0, v1], atol=1e-9)
+    rest, _, _ = random_spline(4, v_ends=False)
+    np.testing.assert_allclose(rest.evaluate(rest.t[[0, -1]], 1), 0.0, atol=1e-9)
+
+
+def test_jerk_integral_matches_numerical_integration():
+    spline, _, _ = random_spline(5)
+    total = 0.0
+    for a, b in zip(spline.t[:-1], spline.t[1:]):
+        s = np.linspace(a, b, 2001)
+        jerk = np.gradient(spline.evaluate(s, 2), s, axis=0)  # jerk from sampled acceleration
+        total = total + np.trapezoid(jerk**2, s, axis=0)
+    np.testing.assert_allclose(jerk_integral(spline).sum(axis=0), total, rtol=1e-6)
+
+
+def test_interval_peaks_match_dense_samples():
+    spline, _, _ = random_spline(6)
+    v, a, j = interval_peaks(spline)
+    for i, (lo, hi) in enumerate(zip(spline.t[:-1], spline.t[1:])):
+        s = np.linspace(lo, hi, 20001)
+        for peak, order in ((v, 1), (a, 2), (j, 3)):
+            dense = np.abs(spline.evaluate(s, order)).max(axis=0)
+            assert (dense <= peak[i] * (1 + 1e-12) + 1e-12).all()
+            np.testing.assert_allclose(dense, peak[i], rtol=1e-6)
+
+
+def test_three_knot_velocity_bound():
+    """0 → ½ → 1 rad, rest to rest, |v| ≤ V only. By symmetry M1 = 0, M2 = −M0, and the first row of
+    the clamped system gives M0 = 3·(½)/h², so the peak velocity is the middle knot's,
+    v1 = ½/h + h·M0/6 = 3/(4h); equal intervals are optimal (the peak over h1/(h1+h2) is smallest at
+    ½), so T* = 2h = 3/(2V)."""
+    V = 2.0
+    q = np.array([[0.0], [0.5], [1.0]])
+    limits = JointLimits([V], [INF], [INF])
+    res = retime(q, limits, h0=np.array([1.0, 3.0]), k_T=1.0, k_J=0.0)
+    assert res.status is TimingStatus.OPTIMISED
+    assert res.initial_time > 1.5 / V * 1.05  # the skewed start is far from the bound
+    assert res.optimised_time == pytest.approx(1.5 / V, rel=1e-4)
+    assert res.velocity_ratio == pytest.approx(1.0, abs=1e-6)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(3, 14), J=st.integers(1, 3),
+       k_J=st.sampled_from([0.0, 1e-3]))
+def test_random_paths_respect_limits(seed, n, J, k_J):
+    rng = np.random.default_rng(seed)
+    q = np.cumsum(rng.normal(scale=0.5, size=(n, J)), axis=0)
+    limits = JointLimits(rng.uniform(0.5, 3, J), rng.uniform(1, 10, J), rng.uniform(5, 50, J))
+    res = retime(q, limits, rng.uniform(0.1, 1.0, n - 1), k_J=k_J, window=5, margin=3)
+    assert res.violations == 0
+    assert verify(res.spline, limits) == 0
+    assert max(res.velocity_ratio, res.acceleration_ratio, res.jerk_ratio) <= 1 + 1e-9
+    assert res.optimised_time <= res.initial_time * (1 + 1e-12)
+    np.testing.assert_allclose(res.spline.q, q)
+
+
+def smooth_course(n=60, J=3, seed=0):
+    rng = np.random.default_rng(seed)
+    u = (0.5 - 0.5 * np.cos(np.pi * np.linspace(0, 1, n)))[:, None]
+    q = rng.uniform(0.3, 1.0, J) * np.sin(2 * np.pi * (u * rng.uniform(0.5, 2, J) + rng.uniform(0, 1, J)))
+    limits = JointLimits(np.full(J, 2.0), np.full(J, 8.0), np.full(J, 40.0))
+    return q, limits, np.ones(n - 1)
+
+
+def test_optimised_beats_scaled_and_time_optimal_beats_jerk_weighted():
+    q, limits, h0 = smooth_course()
+    fast = retime(q, limits, h0, k_T=1.0, k_J=0.0, window=20, margin=6)
+    smooth = retime(q, limits, h0, k_T=1.0, k_J=0.05, window=20, margin=6)
+    assert fast.status is smooth.status is TimingStatus.OPTIMISED
+    assert fast.optimised_time < 0.95 * fast.initial_time
+    assert fast.optimised_time <= smooth.optimised_time
+    jerk_fast, jerk_smooth = (jerk_integral(r.spline).sum() for r in (fast, smooth))
+    assert jerk_smooth < jerk_fast
+    assert fast.violations == smooth.violations == 0
+
+
+def test_windowed_close_to_single_window():
+    q, limits, h0 = smooth_course(n=30, seed=1)
+    full = retime(q, limits, h0, window=29)
+    windowed = retime(q, limits, h0, window=10, margin=5)
+    assert windowed.optimised_time <= full.optimised_time * 1.03
+
+
+def test_failed_verification_falls_back_to_scaled_timing(monkeypatch):
+    q, limits, h0 = smooth_course(n=20)
+    monkeypatch.setattr(timing, "_optimise", lambda h, *args: (h / 3, 7, 1))
+    res = retime(q, limits, h0)
+    # h/3 is rescaled back to feasibility, so break the rescale too: verify fails only for it
+    real_verify = timing.verify
+    calls = []
+
+    def failing_first(spline, lim, dt=timing.VERIFY_DT):
+        calls.append(spline.duration)
+        return 5 if len(calls) == 1 else real_verify(spline, lim, dt)
+
+    monkeypatch.setattr(timing, "verify", failing_first)
+    res = retime(q, limits, h0)
+    assert res.status is TimingStatus.SCALED_FALLBACK
+    assert res.optimised_time == pytest.approx(res.initial_time)
+    assert res.violations == 0
+
+
+def test_input_errors():
+    limits = JointLimits([1.0], [1.0], [1.0])
+    with pytest.raises(ValueError):
+        retime(np.zeros((3, 2)), limits, np.ones(2))
+    with pytest.raises(ValueError):
+        retime(np.zeros((3, 1)), limits, np.ones(3))
+    with pytest.raises(ValueError):
+        JointLimits([1.0], [0.0], [1.0])
