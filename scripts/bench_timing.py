@@ -3,7 +3,8 @@
 Course: n knots of a robot (6 joints) + turntable (1 joint) following a curve; each joint is a sum of
 three sinusoids of the course parameter s with seeded random amplitudes and phases (swings of 1–2
 rad); s = (1 − cos πu)/2 with u uniform, so the path leaves and reaches rest smoothly (a rest-to-rest
-spline through a path that starts at full slope would brake within its first interval). Initial intervals h0 equal (u is the time-like parameter). Limits are
+spline through a path that starts at full slope would brake within its first interval). Initial
+intervals h0 equal (u is the time-like parameter). Limits are
 those of a mid-size industrial robot and a turntable. Reported: the feasible scaled time (seed 001
 §III.H), the optimised time, compute time, SLSQP iterations and dense-sample (1 ms) violations, for
 (a) the 1,000-knot course, time-optimal (k_J = 0) and time-jerk (k_J > 0); (b) the window length
@@ -54,7 +55,7 @@ def main():
     run("time-jerk k_T=1, k_J=1e-4", q, h0, k_T=1.0, k_J=1e-4)
     q, h0 = course(200, seed=1)
     print("(b) 200 knots × 7 joints, k_J = 0: window length")
-    for window in (20, 40, 80, 199):
+    for window in (20, 40, 199):
         run(f"window {window}" + (" (full problem)" if window == 199 else ""), q, h0, window=window)
 
 

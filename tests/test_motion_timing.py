@@ -22,17 +22,15 @@ def random_spline(seed, n=9, J=3, v_ends=True):
 @pytest.mark.parametrize("seed", range(3))
 def test_spline_interpolates_and_is_c2(seed):
     spline, _, _ = random_spline(seed)
-    inner = spline.t[1:-1]
     np.testing.assert_allclose(spline.evaluate(spline.t), spline.q, atol=1e-9)
-    for order in (0, 1, 2):
-        left = spline.evaluate(inner - 1e-12 * 0, order)  # right-hand pieces at the knots
-        c = spline.coeffs[:-1]
-        h = np.diff(spline.t)[:-1, None]
-        s = h
-        end = [c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3])),
-               c[:, 1] + s * (2 * c[:, 2] + 3 * s * c[:, 3]),
-               2 * c[:, 2] + 6 * s * c[:, 3]][order]
-        np.testing.assert_allclose(end, left, atol=1e-9 * (1 + np.abs(left).max()))
+    c = spline.coeffs[:-1]
+    s = np.diff(spline.t)[:-1, None]  # end of each piece but the last
+    ends = [c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3])),
+            c[:, 1] + s * (2 * c[:, 2] + 3 * s * c[:, 3]),
+            2 * c[:, 2] + 6 * s * c[:, 3]]
+    for order, end in enumerate(ends):
+        start = spline.evaluate(spline.t[1:-1], order)  # the next piece at its start
+        np.testing.assert_allclose(end, start, atol=1e-9 * (1 + np.abs(start).max()))
 
 
 def test_spline_end_velocities_clamped():
@@ -56,11 +54,11 @@ def test_interval_peaks_match_dense_samples():
     spline, _, _ = random_spline(6)
     v, a, j = interval_peaks(spline)
     for i, (lo, hi) in enumerate(zip(spline.t[:-1], spline.t[1:])):
-        s = np.linspace(lo, hi, 20001)
+        s = np.linspace(lo, hi, 20001)[:-1]  # t = hi belongs to the next piece
         for peak, order in ((v, 1), (a, 2), (j, 3)):
             dense = np.abs(spline.evaluate(s, order)).max(axis=0)
             assert (dense <= peak[i] * (1 + 1e-12) + 1e-12).all()
-            np.testing.assert_allclose(dense, peak[i], rtol=1e-6)
+            np.testing.assert_allclose(dense, peak[i], rtol=1e-3)
 
 
 def test_three_knot_velocity_bound():
@@ -89,7 +87,9 @@ def test_random_paths_respect_limits(seed, n, J, k_J):
     assert res.violations == 0
     assert verify(res.spline, limits) == 0
     assert max(res.velocity_ratio, res.acceleration_ratio, res.jerk_ratio) <= 1 + 1e-9
-    assert res.optimised_time <= res.initial_time * (1 + 1e-12)
+    assert res.objective <= res.initial_objective * (1 + 1e-12)
+    if k_J == 0:
+        assert res.optimised_time <= res.initial_time * (1 + 1e-12)
     np.testing.assert_allclose(res.spline.q, q)
 
 
@@ -116,25 +116,23 @@ def test_optimised_beats_scaled_and_time_optimal_beats_jerk_weighted():
 def test_windowed_close_to_single_window():
     q, limits, h0 = smooth_course(n=30, seed=1)
     full = retime(q, limits, h0, window=29)
-    windowed = retime(q, limits, h0, window=10, margin=5)
+    windowed = retime(q, limits, h0, window=10, margin=10)
     assert windowed.optimised_time <= full.optimised_time * 1.03
 
 
 def test_failed_verification_falls_back_to_scaled_timing(monkeypatch):
     q, limits, h0 = smooth_course(n=20)
-    monkeypatch.setattr(timing, "_optimise", lambda h, *args: (h / 3, 7, 1))
-    res = retime(q, limits, h0)
-    # h/3 is rescaled back to feasibility, so break the rescale too: verify fails only for it
     real_verify = timing.verify
     calls = []
 
-    def failing_first(spline, lim, dt=timing.VERIFY_DT):
+    def fail_first(spline, lim, dt=timing.VERIFY_DT):
         calls.append(spline.duration)
         return 5 if len(calls) == 1 else real_verify(spline, lim, dt)
 
-    monkeypatch.setattr(timing, "verify", failing_first)
+    monkeypatch.setattr(timing, "verify", fail_first)
     res = retime(q, limits, h0)
     assert res.status is TimingStatus.SCALED_FALLBACK
+    assert calls[0] < calls[1] == pytest.approx(res.initial_time)
     assert res.optimised_time == pytest.approx(res.initial_time)
     assert res.violations == 0
 

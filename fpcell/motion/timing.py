@@ -12,7 +12,10 @@ the joint limits, h_i ≥ min_interval. The trajectory is rest to rest.
    optimised with the rest fixed, on a local clamped spline spanning the window plus `margin` intervals
    each side with end velocities taken from the current global spline (so the local model is exact at
    the start of each window). The local Jacobian is analytic: A·∂M/∂h_k = ∂r/∂h_k − (∂A/∂h_k)·M with the
-   same tridiagonal A. Sweeps repeat until the objective improves by less than `rtol`.
+   same tridiagonal A. A window is solved in y = log(h/h_start) within a box |y| ≤ STEP_BOX, with the
+   constraints in the scale-linear form g = −log(|x|/limit)/order ≥ 0, and only those that the box can
+   make active (see `_solve_window`). Sweeps repeat until the objective improves by less than `rtol`;
+   the measured choice (scripts/bench_timing.py) is window 40, margin 10: a margin of 5 stalls.
 3. A window's influence outside its margin decays like (2 − √3)^distance, so the final global spline
    may exceed a limit by a hair; it is rescaled by its own λ when above 1.
 4. The result is verified on dense samples; on any violation the feasible scaled timing of step 1 is
@@ -26,11 +29,12 @@ import numpy as np
 from scipy.linalg import solve_banded
 from scipy.optimize import minimize
 
-from fpcell.motion.spline import CubicSpline, fit, interval_peaks, knot_accelerations, tridiagonal
+from fpcell.motion.spline import (CubicSpline, fit, interval_peaks, jerk_integral, knot_accelerations,
+                                  tridiagonal)
 
 VERIFY_DT = 1e-3  # s, dense-sample period of the verification
 VERIFY_RTOL = 1e-9  # a sample violates when |x| > limit·(1 + VERIFY_RTOL)
-ACCEPT_RTOL = 1e-6  # a window result may exceed a limit by this much before the final rescale
+ACCEPT_RTOL = 1e-6  # a window result may exceed a limit by this much (or by as much as its start did)
 STEP_BOX = np.log(2.0)  # a window solve keeps each log interval within ±STEP_BOX of its start
 SCREEN = STEP_BOX  # constraints with g above this at a window's start are left out
 TINY_RATIO = 1e-6  # |x|/limit below this counts as zero (its constraint is inactive)
@@ -57,7 +61,7 @@ class JointLimits:
 
 class TimingStatus(enum.Enum):
     OPTIMISED = "optimised"  # the optimised timing passed dense verification
-    SCALED_FALLBACK = "scaled_fallback"  # the optimised timing failed verification; feasible scaled timing returned
+    SCALED_FALLBACK = "scaled_fallback"  # optimised timing failed verification: scaled timing returned
 
 
 @dataclass(frozen=True)
@@ -65,7 +69,8 @@ class TimingResult:
     """Result of `retime`, n knots, J joints.
 
     t: (n,) s knot times from 0; spline: the returned trajectory; initial_time: s, duration of the
-    feasible scaled timing; optimised_time: s, duration of the returned timing; iterations: SLSQP
+    feasible scaled timing; optimised_time: s, duration of the returned timing; initial_objective,
+    objective: k_T·Σh + k_J·Σ∫jerk² of the scaled and of the returned timing; iterations: SLSQP
     iterations over all windows; sweeps: window sweeps; velocity_ratio, acceleration_ratio, jerk_ratio:
     max over joints and intervals of peak/limit of the returned timing (≤ 1); violations: dense-sample
     violations of the returned timing (0 unless the fallback itself failed); status: see TimingStatus.
@@ -75,6 +80,8 @@ class TimingResult:
     spline: CubicSpline
     initial_time: float
     optimised_time: float
+    initial_objective: float
+    objective: float
     iterations: int
     sweeps: int
     velocity_ratio: float
@@ -173,13 +180,15 @@ class _Window:
         r = np.concatenate([v.ravel() for v in ratio])
         dr = np.concatenate(dratio)
         order = np.concatenate([np.full(v.size, k) for v, k in zip(values, (1, 2, 3, 1))])
+        self.order = order
         self.r2 = r**2
         live = self.r2 > TINY_RATIO**2
         safe = np.where(live, r, 1.0)
         self.g = -np.log(np.maximum(self.r2, TINY_RATIO**2)) / (2 * order)
         self.dg = np.where(live[:, None], -dr / (order * safe)[:, None], 0.0)
         self.f = self.k_T * x.sum() + self.k_J * (h[:, None] * jerk**2).sum()
-        self.df = self.k_T + self.k_J * (np.einsum("ij,ikj->k", 2 * hc * jerk, djerk) + (jerk[cols] ** 2).sum(1))
+        self.df = self.k_T + self.k_J * (np.einsum("ij,ikj->k", 2 * hc * jerk, djerk)
+                                         + (jerk[cols] ** 2).sum(1))
         self.x = x.copy()
 
     def objective(self, x):
@@ -205,8 +214,8 @@ def _windows(n_intervals, window):
 
 
 def _objective(h, q, k_T, k_J):
-    spline = fit(np.concatenate([[0.0], np.cumsum(h)]), q)
-    return k_T * h.sum() + k_J * (np.diff(spline.t)[:, None] * (6 * spline.coeffs[:, 3]) ** 2).sum()
+    """k_T·Σh + k_J·Σ∫jerk² of the rest-to-rest spline through q with intervals h (s)."""
+    return k_T * h.sum() + k_J * jerk_integral(fit(np.concatenate([[0.0], np.cumsum(h)]), q)).sum()
 
 
 def _solve_window(local, h_start, min_interval, ftol):
@@ -217,6 +226,7 @@ def _solve_window(local, h_start, min_interval, ftol):
     f0, _ = local.objective(h_start)
     local.rows = local.g <= SCREEN
     slack = np.minimum(local.g, 0.0)  # rows the start already exceeds by a hair may stay so
+    allowed = np.maximum(local.r2, (1 + ACCEPT_RTOL) ** 2)
 
     def objective(y):
         h = np.exp(y) * h_start
@@ -239,10 +249,16 @@ def _solve_window(local, h_start, min_interval, ftol):
         iterations += res.nit
         h = np.maximum(np.exp(res.x) * h_start, min_interval)
         local.objective(h)
-        violated = (local.r2 > (1 + ACCEPT_RTOL) ** 2) & ~local.rows
-        if not violated.any():
-            return (h if local.f < f0 and local.r2.max() <= (1 + ACCEPT_RTOL) ** 2 else None), iterations
-        local.rows |= local.g <= SCREEN
+        if ((local.r2 > allowed) & ~local.rows).any():
+            local.rows |= local.g <= SCREEN
+            continue
+        for _ in range(3):  # SLSQP meets active constraints only to its tolerance: stretch the window
+            excess = np.max((local.r2 / allowed) ** (1 / (2 * local.order)))
+            if excess <= 1:
+                break
+            h = h * excess * (1 + 1e-12)
+            local.objective(h)
+        return (h if local.f < f0 and (local.r2 <= allowed).all() else None), iterations
     return None, iterations
 
 
@@ -282,13 +298,14 @@ def _optimise(h, q, limits, k_T, k_J, min_interval, window, margin, max_sweeps, 
     return h, iterations, sweeps
 
 
-def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, window=40, margin=8, max_sweeps=10,
+def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, window=40, margin=10, max_sweeps=10,
            rtol=1e-4):
     """Time-jerk optimal knot times of a rest-to-rest clamped cubic spline through q.
 
     q: (n, J) rad knots, n ≥ 2; limits: JointLimits; h0: (n − 1,) s > 0 initial intervals (only their
-    proportions matter); k_T: weight of the total time (1/s·objective units); k_J: weight of Σ_j ∫jerk²
-    (k_J = 0: pure time-optimal); min_interval: s, lower bound of every interval (default 1e-3 s);
+    proportions matter); k_T > 0: weight of the total time; k_J ≥ 0: weight of Σ_j ∫jerk²
+    (k_J = 0: pure time-optimal; objective units s); min_interval: s, lower bound of every interval
+    (default 1e-3 s);
     window, margin: intervals per optimised window and fixed intervals each side of it; max_sweeps,
     rtol: stop after max_sweeps sweeps or when a sweep improves the objective by less than rtol.
     """
@@ -298,8 +315,8 @@ def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, window=40, margin
         raise ValueError("retime: q must be (n, J) with n ≥ 2 and h0 (n − 1,) of intervals > 0")
     if q.shape[1] != len(limits.velocity):
         raise ValueError(f"retime: q has {q.shape[1]} joints, limits have {len(limits.velocity)}")
-    if k_T < 0 or k_J < 0 or k_T + k_J == 0:
-        raise ValueError("retime: weights k_T, k_J must be ≥ 0 and not both 0")
+    if not (k_T > 0 and k_J >= 0):
+        raise ValueError("retime: weights must be k_T > 0 and k_J ≥ 0 (with k_T = 0 the time grows without bound)")
     min_interval = 1e-3 if min_interval is None else float(min_interval)
 
     def spline_of(h):
@@ -322,6 +339,9 @@ def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, window=40, margin
         violations = verify(spline, limits)
     ratios = peak_ratios(spline, limits)
     return TimingResult(t=spline.t, spline=spline, initial_time=initial.duration,
-                        optimised_time=spline.duration, iterations=iterations, sweeps=sweeps,
+                        optimised_time=spline.duration,
+                        initial_objective=_objective(np.diff(initial.t), q, k_T, k_J),
+                        objective=_objective(np.diff(spline.t), q, k_T, k_J),
+                        iterations=iterations, sweeps=sweeps,
                         velocity_ratio=float(ratios[0]), acceleration_ratio=float(ratios[1]),
                         jerk_ratio=float(ratios[2]), violations=violations, status=status)
