@@ -401,3 +401,21 @@ def test_single_layer_and_bad_input():
     with pytest.raises(ValueError):
         LayeredGraph(np.zeros((2, 3, 1, 1)), np.ones((2, 3, 1)), (2,), np.zeros((2, 1)), np.zeros((2, 1)),
                      np.zeros(1, bool), np.ones(2), np.ones(2))
+
+
+@SETTINGS
+@given(cases())
+def test_sparse_velocity_kernel_equals_the_dense_one(case):
+    import fpcell.plan.dp as dp
+    g, lim = case
+    saved = dp.SPARSE_BELOW
+    try:
+        dp.SPARSE_BELOW = 2.0  # always the sparse kernel
+        sparse = plan(g, lim, "velocity")
+        dp.SPARSE_BELOW = 0.0  # always the dense one
+        dense = plan(g, lim, "velocity")
+    finally:
+        dp.SPARSE_BELOW = saved
+    assert sparse.feasible == dense.feasible and sparse.branch == dense.branch
+    assert np.array_equal(sparse.node, dense.node) and sparse.total == dense.total
+    assert sparse.dead_layer == dense.dead_layer and sparse.binding == dense.binding

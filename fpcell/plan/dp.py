@@ -326,6 +326,76 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
 
 
 @njit(cache=True)
+def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wrap, off, noff, win):
+    """The velocity DP of ``_node_dp`` (same costs, same ties: the first window offset wins)
+    visiting only admissible nodes and reached predecessors — faster on graphs where most nodes
+    are inadmissible (real cells: 10–20 % admissible)."""
+    n, M, B, J = q.shape
+    m1, m2 = dims[0], dims[1]
+    P = np.full((n, M, B), -1, np.int32)
+    D = np.full((2, B, M), np.inf)
+    reached = False
+    for k in range(M):
+        for b in range(B):
+            if ok[0, k, b]:
+                D[0, b, k] = 0.0
+                reached = True
+    if not reached:
+        return P, D[0], 0
+    for i in range(1, n):
+        Dp, Dc = D[(i - 1) % 2], D[i % 2]
+        u = win[i]
+        reached = False
+        for b in range(B):
+            for k in range(M):
+                Dc[b, k] = np.inf
+                if not ok[i, k, b]:
+                    continue
+                k1, k2 = k // m2, k % m2
+                best, arg = np.inf, -1
+                for w in range(noff[u]):
+                    j1, j2 = k1 - off[u, w, 0], k2 - off[u, w, 1]
+                    if not 0 <= j1 < m1:
+                        if not wrap[0]:
+                            continue
+                        j1 %= m1
+                    if not 0 <= j2 < m2:
+                        if not wrap[1]:
+                            continue
+                        j2 %= m2
+                    j = j1 * m2 + j2
+                    dj = Dp[b, j]
+                    if not dj + t_min[i] < best:  # cannot improve (also skips unreached j)
+                        continue
+                    t = t_min[i]
+                    for c in range(J):
+                        x = q[i, k, b, c] - q[i - 1, j, b, c]
+                        if angular[c]:
+                            x -= TWO_PI * math.ceil((x - PI) * INV_TWO_PI)
+                        a = abs(x)
+                        if not a <= max_step[c]:
+                            t = np.inf
+                            break
+                        a *= inv_v[c]
+                        if a > t:
+                            t = a
+                            if not t + dj < best:
+                                break  # t only grows: this candidate cannot improve
+                    if not t <= t_max[i]:
+                        continue
+                    r = t + dj
+                    if r < best:
+                        best, arg = r, j
+                if arg >= 0:
+                    Dc[b, k] = best
+                    P[i, k, b] = arg
+                    reached = True
+        if not reached:
+            return P, Dp, i
+    return P, D[(n - 1) % 2], -1
+
+
+@njit(cache=True)
 def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win):
     """Pair DP: state (b, w, k) of layer i is the edge (pred(k, w), i − 1) → (k, i); n ≥ 2.
 
@@ -477,6 +547,9 @@ def binding_counts(graph: LayeredGraph, limits: MotionLimits, layer: int, reache
     return counts
 
 
+SPARSE_BELOW = 0.5  # admissible fraction under which the velocity DP visits admissible nodes only
+
+
 def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) -> PlanResult:
     """Time-optimal node sequence of one course (one branch throughout) under ``algorithm``.
 
@@ -494,6 +567,9 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
     if algorithm is Algorithm.EXACT and n >= 2:
         ptr, cost, dead = _pair_dp(*args)
         reached = graph.ok[0] if dead == 1 else (cost < np.inf).any(axis=1).T
+    elif algorithm is Algorithm.VELOCITY and graph.ok.mean() < SPARSE_BELOW:
+        P, cost, dead = _sparse_velocity_dp(*args[:6], *args[7:])
+        reached = (cost < np.inf).T
     else:
         P, cost, dead = _node_dp(*args, 2 if algorithm is Algorithm.PAPER else n)
         reached = (cost < np.inf).T
