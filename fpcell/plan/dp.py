@@ -208,6 +208,18 @@ def _pads(off, noff):
 
 
 @njit(cache=True)
+def _start(ok, D0):
+    """Cost 0 at every admissible node of layer 0 (D0 (B, M), inf elsewhere); False if there is none."""
+    reached = False
+    for k in range(ok.shape[1]):
+        for b in range(ok.shape[2]):
+            if ok[0, k, b]:
+                D0[b, k] = 0.0
+                reached = True
+    return reached
+
+
+@njit(cache=True)
 def _live(ok_row, d_row):
     """True when a branch of a layer has an admissible node and its previous layer a reached one."""
     any_ok = False
@@ -248,13 +260,7 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
     bw = np.empty((B, M), np.int64)
     row = np.empty(m2)
     v = np.empty(J)
-    reached = False
-    for k in range(M):
-        for b in range(B):
-            if ok[0, k, b]:
-                D[0, b, k] = 0.0
-                reached = True
-    if not reached:
+    if not _start(ok, D[0]):
         return P, D[0], 0
     for i in range(1, n):
         Dp, Dc = D[(i - 1) % 2], D[i % 2]
@@ -334,13 +340,7 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
     m1, m2 = dims[0], dims[1]
     P = np.full((n, M, B), -1, np.int32)
     D = np.full((2, B, M), np.inf)
-    reached = False
-    for k in range(M):
-        for b in range(B):
-            if ok[0, k, b]:
-                D[0, b, k] = 0.0
-                reached = True
-    if not reached:
+    if not _start(ok, D[0]):
         return P, D[0], 0
     for i in range(1, n):
         Dp, Dc = D[(i - 1) % 2], D[i % 2]
