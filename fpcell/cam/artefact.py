@@ -7,7 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpcell.core.errors import ArtefactError
-from fpcell.io import Envelope, read_npz, write_npz
+from fpcell.io import Envelope, write_npz
+from fpcell.io.npz import read_npz_digested
 
 KIND = "path"
 SCHEMA = (1, 0)
@@ -55,7 +56,12 @@ def write_path(path, art: PathArtefact) -> None:
 
 def read_path(path) -> PathArtefact:
     """Read and check a path artefact; one-line ArtefactError if it is of another kind or inconsistent."""
-    envelope, arrays = read_npz(path, KIND, SCHEMA[0])
+    return read_path_digested(path)[0]
+
+
+def read_path_digested(path) -> tuple[PathArtefact, str]:
+    """``read_path`` and the digest of the bytes read (one read, so stdin works too)."""
+    envelope, arrays, digest = read_npz_digested(path, KIND, SCHEMA[0])
     missing = [k for k in POINT_ARRAYS + COURSE_ARRAYS + PLY_ARRAYS if k not in arrays]
     if missing:
         raise ArtefactError(f"{path}: path artefact lacks arrays {', '.join(missing)}; re-run fp-path")
@@ -68,4 +74,4 @@ def read_path(path) -> PathArtefact:
           and np.all((art.course_ply >= 0) & (art.course_ply < len(art.ply_name))))
     if not ok:
         raise ArtefactError(f"{path}: path artefact arrays are inconsistent (corrupt); re-run fp-path")
-    return art
+    return art, digest

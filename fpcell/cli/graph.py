@@ -24,21 +24,16 @@ MAX_LISTED = 20
 def main(path_file, output, cell_name, allow_infeasible, jobs, plot_file, config_file, overrides, as_json, verbose, quiet):
     """Sample the positioner, solve every IK branch, and classify every node of PATH.npz as OK,
     NO_IK, JOINT_LIMIT, SINGULAR, COLLISION or UNCHECKED; write OUTPUT (graph.npz)."""
-    from fpcell.cam.artefact import read_path
+    from fpcell.cam.artefact import read_path_digested
     from fpcell.cell.model import load_cell
     from fpcell.config import load_stage_config
-    from fpcell.core.digest import digest_bytes, digest_json
     from fpcell.graph.artefact import write_graph
     from fpcell.graph.pipeline import build_graph
-    from fpcell.io import read_input_bytes
 
     if output == "-" and as_json:
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
     cell = load_cell(cell_name)
-    path = read_path(path_file)
-    # the upstream file's digest; from stdin, the digest of its envelope (the file is gone)
-    path_digest = digest_bytes(read_input_bytes(path_file)) if path_file != "-" else \
-        digest_json(path.envelope.to_dict())
+    path, path_digest = read_path_digested(path_file)
     section = load_stage_config("graph", config_file, cell.process_file, overrides)
     source = str(config_file or cell.process_file or "configs/default.yaml")
     art, infeasible, timing = build_graph(path, path_digest, cell, section, source,

@@ -21,20 +21,17 @@ def main(graph_file, output, plot_file, config_file, overrides, as_json, verbose
     loop) and write the trajectory to OUTPUT (plan.mcap)."""
     from fpcell.cell.model import load_cell
     from fpcell.config import load_stage_config
-    from fpcell.core.digest import digest_bytes, digest_json
-    from fpcell.graph.artefact import read_graph
-    from fpcell.io import read_input_bytes, write_trajectory
+    from fpcell.graph.artefact import read_graph_digested
+    from fpcell.io import write_trajectory
     from fpcell.plan.pipeline import build_plan
 
     if output == "-" and as_json:
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
-    graph = read_graph(graph_file)
+    graph, graph_digest = read_graph_digested(graph_file)
     cell = load_cell(graph.envelope.summary["cell"])
     if cell.digest != graph.envelope.inputs.get("cell"):
         raise ArtefactError(f"{graph_file}: the cell {cell.reference} changed since the graph was built "
                             "(digest differs); re-run fp-graph")
-    graph_digest = digest_bytes(read_input_bytes(graph_file)) if graph_file != "-" else \
-        digest_json(graph.envelope.to_dict())
     section = load_stage_config("plan", config_file, cell.process_file, overrides)
     source = str(config_file or cell.process_file or "configs/default.yaml")
     art, reports, run = build_plan(graph, graph_digest, cell, section, source,

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpcell.core.errors import ArtefactError
-from fpcell.io import Envelope, read_npz, write_npz
+from fpcell.io import Envelope, write_npz
+from fpcell.io.npz import read_npz_digested
 
 KIND = "graph"
 SCHEMA = (1, 0)
@@ -57,8 +58,13 @@ def write_graph(path, art: GraphArtefact) -> None:
 
 
 def read_graph(path) -> GraphArtefact:
-    """Read and check a graph artefact (one-line ArtefactError when inconsistent)."""
-    envelope, arrays = read_npz(path, KIND, SCHEMA[0])
+    """Read and check a graph artefact; one-line ArtefactError if it is of another kind or inconsistent."""
+    return read_graph_digested(path)[0]
+
+
+def read_graph_digested(path) -> tuple[GraphArtefact, str]:
+    """``read_graph`` and the digest of the bytes read (one read, so stdin works too)."""
+    envelope, arrays, digest = read_npz_digested(path, KIND, SCHEMA[0])
     try:
         ids = [str(v) for v in arrays["course_id"]]
         courses = tuple(CourseGraph(cid, *(arrays[f"c{c:03d}.{f}"] for f in COURSE_FIELDS))
@@ -75,4 +81,4 @@ def read_graph(path) -> GraphArtefact:
                 or c.pair.shape != c.status.shape or c.counts.shape != (n, len(art.status_names)):
             raise ArtefactError(f"{path}: graph arrays of course {c.course_id} are inconsistent (corrupt); "
                                 "re-run fp-graph")
-    return art
+    return art, digest

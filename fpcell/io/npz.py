@@ -14,6 +14,7 @@ import zipfile
 
 import numpy as np
 
+from fpcell.core.digest import digest_bytes
 from fpcell.core.errors import ArtefactError
 from fpcell.io.atomic import display_name, read_input_bytes, write_bytes_atomic
 from fpcell.io.envelope import Envelope, dump_envelope, load_envelope
@@ -89,8 +90,16 @@ def read_npz(path: str | os.PathLike, kind: str, major: int) -> tuple[Envelope, 
     ArtefactError (one line naming the file) for another kind, another major schema version,
     or a truncated, corrupt or foreign file; UsageError if the file cannot be read.
     """
+    envelope, arrays, _ = read_npz_digested(path, kind, major)
+    return envelope, arrays
+
+
+def read_npz_digested(path: str | os.PathLike, kind: str, major: int) -> tuple[Envelope, dict[str, np.ndarray], str]:
+    """``read_npz`` plus the digest of the bytes read (the input's provenance for the next
+    artefact), from one read — so stdin works the same as a file."""
     name = display_name(path)
-    arrays, extra = unpack_npz(read_input_bytes(path), name)
+    data = read_input_bytes(path)
+    arrays, extra = unpack_npz(data, name)
     if ENVELOPE_MEMBER not in extra:
         raise ArtefactError(
             f"{name}: not a valid fpcell .npz (truncated or corrupt): no {ENVELOPE_MEMBER} member"
@@ -100,4 +109,4 @@ def read_npz(path: str | os.PathLike, kind: str, major: int) -> tuple[Envelope, 
         raise ArtefactError(
             f"{name}: not a valid fpcell .npz (truncated or corrupt): unexpected members {sorted(extra)}"
         )
-    return envelope, arrays
+    return envelope, arrays, digest_bytes(data)
