@@ -5,7 +5,7 @@ Arrays: ``grid`` (m, nP) rad (the last axis fastest; ``grid_shape`` (nP,)), ``st
 ``pair_names``, ``course_id`` (C,) str, and per course c (prefix ``c{c:03d}.``): ``path_index``
 (n,) row of each task point in the path artefact, ``frames`` (n, 4, 4) its task frames
 T_part_task (what fp-plan's stage II regenerates nodes from), ``q_R`` (n, m, B, J) float32 rad (NaN where
-there is no IK solution), ``status`` (n, m, B) uint8, ``turns`` (n, m, B) uint32, ``pair``
+there is no IK solution or none inside the joint limits), ``status`` (n, m, B) uint8, ``turns`` (n, m, B) uint32, ``pair``
 (n, m, B) int16, ``counts`` (n, S) int32 nodes per status.
 """
 

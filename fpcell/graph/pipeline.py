@@ -47,9 +47,17 @@ def select_courses(path: PathArtefact, patterns: tuple[str, ...], source: str) -
 _WORKER: tuple = ()  # (cell, cfg, grid, world) inherited by forked workers
 
 
+def _stored(nodes: Nodes) -> Nodes:
+    """Nodes as the artefact stores them: q_R float32, NaN where the status is JOINT_LIMIT
+    (nothing plans on those; NaN runs compress to little and cross process pipes quickly)."""
+    q_R = nodes.q_R.astype(np.float32)
+    q_R[nodes.status == Status.JOINT_LIMIT] = np.nan
+    return Nodes(q_R, nodes.status, nodes.turns, nodes.pair)
+
+
 def _evaluate_chunk(frames: np.ndarray) -> Nodes:
     cell, cfg, grid, world = _WORKER
-    return evaluate(cell, cfg, frames, grid, world)
+    return _stored(evaluate(cell, cfg, frames, grid, world))
 
 
 def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict, source: str,
@@ -70,26 +78,29 @@ def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict,
         chunk = max(1, min(chunk, 2000 // (4 * jobs)))  # enough chunks to keep every worker busy
     courses, infeasible = [], []
     t0 = time.perf_counter()
+    selected = select_courses(path, cfg.courses, source)
+    rows_of = {c: np.arange(path.course_start[c], path.course_start[c + 1]) for c in selected}
+    batches = [(c, rows_of[c][s:s + chunk]) for c in selected for s in range(0, len(rows_of[c]), chunk)]
     pool = None
     if jobs > 1:
         _WORKER = (cell, cfg, grid, world)
         pool = multiprocessing.get_context("fork").Pool(jobs)
-    for c in select_courses(path, cfg.courses, source):
-        rows = np.arange(path.course_start[c], path.course_start[c + 1])
-        batches = [path.frames[rows[s:s + chunk]] for s in range(0, len(rows), chunk)]
-        if pool is not None:
-            parts = pool.map(_evaluate_chunk, batches)
-        else:
-            parts = []
-            for b, frames in enumerate(batches):
-                parts.append(evaluate(cell, cfg, frames, grid, world, timings))
+        results = pool.imap(_evaluate_chunk, [path.frames[rows] for _, rows in batches])  # in order, workers run ahead
+    else:
+        def serial():
+            for c, rows in batches:
+                yield _stored(evaluate(cell, cfg, path.frames[rows], grid, world, timings))
                 if progress:
-                    progress(f"{path.course_id[c]}: {min((b + 1) * chunk, len(rows))}/{len(rows)} task points")
-        q_R = np.concatenate([p.q_R for p in parts]).astype(np.float32)
+                    progress(f"{path.course_id[c]}: {rows[-1] - rows_of[c][0] + 1}/{len(rows_of[c])} task points")
+        results = serial()
+    for c in selected:
+        rows = rows_of[c]
+        parts = [next(results) for _ in range(sum(1 for b, _ in batches if b == c))]
         status = np.concatenate([p.status for p in parts])
         counts = np.stack([(status == s).sum(axis=(1, 2)) for s in Status], axis=1).astype(np.int32)
         cid = str(path.course_id[c])
-        courses.append(CourseGraph(cid, rows - rows[0], path.frames[rows], q_R, status, np.concatenate([p.turns for p in parts]),
+        courses.append(CourseGraph(cid, rows - rows[0], path.frames[rows], np.concatenate([p.q_R for p in parts]),
+                                   status, np.concatenate([p.turns for p in parts]),
                                    np.concatenate([p.pair for p in parts]), counts))
         admissible = counts[:, list(ADMISSIBLE)].sum(axis=1)
         for i in np.flatnonzero(admissible == 0):

@@ -14,6 +14,9 @@ solutions are wrapped to (−π, π].
 import itertools
 
 import numpy as np
+from numba import njit
+
+TWO_PI = 2.0 * np.pi
 
 
 def wrap(a):
@@ -54,18 +57,35 @@ def turn_mask(q, lower, upper) -> np.ndarray:
     """(N, B, D) base joint values → (N, B) uint32 bit masks: bit v is set when turn variant v
     (the layout of ``turn_variants``) is inside the limits. Same answer as
     ``within_limits(turn_variants(q, …))`` without building the variants (V ≤ 27: three
-    multi-turn joints at most, e.g. KUKA A1 ±185°, A4 and A6 ±350°)."""
-    q = np.asarray(q, dtype=float)
+    multi-turn joints at most, e.g. KUKA A1 ±185°, A4 and A6 ±350°); NaN → 0."""
+    q = np.ascontiguousarray(q, dtype=float)
     lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
     joints = multi_turn_joints(lower, upper)
     if 3 ** len(joints) > 32:
         raise ValueError(f"{len(joints)} multi-turn joints give more than 32 variants")
     single = np.setdiff1d(np.arange(q.shape[2]), joints)
-    base_ok = np.all((q[..., single] >= lower[single]) & (q[..., single] <= upper[single]), axis=-1)
-    ok = base_ok[..., None]  # (N, B, 1), grows to (N, B, V) joint by joint, first joint slowest
-    for j in joints:
-        shifted = q[..., j, None] + 2.0 * np.pi * np.array([-1.0, 0.0, 1.0])
-        ok_j = (shifted >= lower[j]) & (shifted <= upper[j])  # (N, B, 3)
-        ok = (ok[..., :, None] & ok_j[..., None, :]).reshape(q.shape[0], q.shape[1], -1)
-    weights = np.left_shift(np.uint32(1), np.arange(ok.shape[-1], dtype=np.uint32))
-    return (ok * weights).sum(axis=-1, dtype=np.uint32)
+    out = np.empty(q.shape[:2], np.uint32)
+    _turn_mask_kernel(q.reshape(-1, q.shape[2]), lower, upper, joints, single, out.reshape(-1))
+    return out
+
+
+@njit(cache=True)
+def _turn_mask_kernel(q, lower, upper, joints, single, out):
+    """``turn_mask`` over rows q (N, D) into out (N,): the single-turn joints must be inside,
+    then the variants' bits are combined joint by joint, the first multi-turn joint slowest."""
+    for r in range(q.shape[0]):
+        inside = True
+        for j in single:
+            inside &= lower[j] <= q[r, j] <= upper[j]
+        mask = np.uint32(1) if inside else np.uint32(0)  # bits of the nv variants so far
+        nv = 1
+        for j in joints:
+            grown = np.uint32(0)
+            for t in range(3):  # turn offset t − 1
+                x = q[r, j] + TWO_PI * (t - 1)
+                if lower[j] <= x <= upper[j]:
+                    for v in range(nv):
+                        if mask >> np.uint32(v) & np.uint32(1):
+                            grown |= np.uint32(1) << np.uint32(3 * v + t)
+            mask, nv = grown, 3 * nv
+        out[r] = mask
