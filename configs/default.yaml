@@ -27,6 +27,7 @@ graph:                          # fp-graph: every robot + positioner state for e
     planar_min: 0.05            # planar 2R: |sin q2|
   collision: exact              # exact | lazy (UNCHECKED nodes, checked by fp-plan along its path)
   courses: []                   # course ids (or shell patterns like 'helix+45/*') to build; [] = all
+  directions: forward           # forward | both: also each course reversed, so fp-plan chooses directions (2× the work)
 
 plan:                           # fp-plan: time-optimal motion by dynamic programming
   algorithm: paper              # paper (seed Algorithm 2, greedy acceleration test) | exact | velocity

@@ -7,7 +7,7 @@ from hypothesis import given, settings, strategies as st
 
 from fpcell.cam.analytics import course_curvature, ply_coverage
 from fpcell.cam.discretise import _chord_errors, resample
-from fpcell.cam.frames import task_frames
+from fpcell.cam.frames import reversed_course, task_frames
 from fpcell.cam.surface import Surface, SurfaceCurve
 
 
@@ -110,6 +110,23 @@ def test_frames_orthonormal_and_normal_on_cylinder():
     inner = slice(10, -10)
     assert np.allclose(curv.normal[inner], -np.cos(beta) ** 2 / r, rtol=0.02)
     assert np.abs(curv.geodesic[inner]).max() < 0.05  # a helix is a geodesic of the cylinder
+
+
+@given(st.floats(-0.4, 0.4), st.floats(0.2, 0.8))
+@settings(max_examples=20, deadline=None)
+def test_reversed_course_is_the_same_course_laid_the_other_way(slope, y):
+    s = plate()
+    pts = np.array([[0.1, y, 0], [0.9, y + slope, 0]])
+    curve, closed = resample(s, plate_polyline(s, pts), 0.01, 1e-4)
+    T = task_frames(s, curve, closed)
+    R = reversed_course(T)
+    back, _ = resample(s, plate_polyline(s, pts[::-1]), 0.01, 1e-4)
+    assert np.allclose(R[:, :3, 3], T[::-1, :3, 3], atol=1e-12)  # the same points, the other way
+    assert np.allclose(R[:, :3, 2], T[::-1, :3, 2]) and np.allclose(R[:, :3, 0], -T[::-1, :3, 0])
+    assert np.abs(np.linalg.det(R[:, :3, :3]) - 1).max() < 1e-12
+    # X points along the travel: as the frames of the course traced from its other end
+    assert np.allclose(R[1:-1, :3, 0], task_frames(s, back, closed)[1:-1, :3, 0], atol=1e-6)
+    assert np.array_equal(reversed_course(R), T)
 
 
 def test_angle_deviation_signed_about_normal():

@@ -120,6 +120,31 @@ def test_graph_round_trip(liner, tmp_path):
             assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=f == "q_R")
 
 
+def test_both_directions_reverse_the_course(liner, tmp_path):
+    cell, path = liner
+    section = load_stage_config("graph", cell_process_file=cell.process_file,
+                                overrides=["graph.collision=lazy", "graph.positioner=[{step_deg: 10}]",
+                                           "graph.directions=both"])
+    art, _, _ = build_graph(path, "sha256:" + "0" * 64, cell, section, "test")
+    forward, backward = art.courses
+    assert (forward.reversed, backward.reversed) == (False, True) and forward.course_id == backward.course_id
+    assert np.array_equal(backward.path_index, forward.path_index[::-1])
+    assert np.array_equal(backward.frames[:, :3, 3], forward.frames[::-1, :3, 3])
+    # the head turned by π about the normal at every point: each admissible node reaches its frame
+    ok = backward.status == Status.UNCHECKED
+    assert ok.any(axis=(1, 2)).all()
+    cfg = graph_config(section, cell, "test")
+    target = np.broadcast_to(flange_targets(cell, backward.frames, cfg.grid)[:, :, None], ok.shape + (4, 4))[ok]
+    dp, dr = se3.pose_error(cell.robot.fk(backward.q_R[ok].astype(float)), target)
+    assert dp.max() < 1e-5 and dr.max() < 1e-5  # float32 joints
+    head_x = (cell.robot.fk(backward.q_R[ok].astype(float)) @ cell.tool.T_flange_tcp)[:, :3, 0]
+    forward_x = (cell.robot.fk(forward.q_R[::-1][ok].astype(float)) @ cell.tool.T_flange_tcp)[:, :3, 0]
+    both = forward.status[::-1][ok] == Status.UNCHECKED
+    assert np.allclose(head_x[both], -forward_x[both], atol=1e-5)  # the TCP's X turned round
+    write_graph(tmp_path / "g.npz", art)
+    assert [c.reversed for c in read_graph(tmp_path / "g.npz").courses] == [False, True]
+
+
 def test_cli_infeasible_exit_5_no_output(tmp_path):
     from fpcell.cli.graph import main
     from fpcell.cli.path import main as fp_path

@@ -77,3 +77,23 @@ def test_without_transits_post_refuses_the_jump(ply, tmp_path):
     invoke(fp_smooth, tmp_path / "plan.mcap", "-o", tmp_path / "traj.mcap")
     r = CliRunner().invoke(fp_post, [str(tmp_path / "traj.mcap"), "--dialect", "krl", "-o", str(tmp_path / "krl")])
     assert r.exit_code == 4 and "not joined by a transit" in r.output
+
+
+def test_directions_chosen_when_the_graph_holds_both(ply, tmp_path):
+    invoke(fp_graph, ply / "path.npz", "--cell", "kr210-liner", "-o", tmp_path / "graph.npz", "--set", COURSES,
+           "--set", "graph.collision=lazy", "--set", "graph.positioner=[{step_deg: 2.0}]",
+           "--set", "graph.directions=both")
+    invoke(fp_plan, tmp_path / "graph.npz", "-o", tmp_path / "plan.mcap", "--jobs", "2")
+    plan = read_trajectory(tmp_path / "plan.mcap", "plan", 1)
+    forward = read_trajectory(ply / "plan.mcap", "plan", 1).envelope.summary["sequence"]
+    seq = plan.envelope.summary["sequence"]
+    assert seq["mode"] == "chosen" and len(seq["reversed"]) == 2
+    assert seq["estimate_s"] <= forward["estimate_s"] + 1e-9  # more options never cost more (exact order)
+    for k, backwards in enumerate(seq["reversed"]):  # a reversed course runs down its task points
+        task = plan.task_index[plan.course == k]
+        assert (np.diff(task) < 0).all() if backwards else (np.diff(task) > 0).all()
+    assert all(c["other_direction_time_s"] is not None for c in plan.envelope.summary["courses"])
+    given = read_trajectory(ply / "plan.mcap", "plan", 1)
+    invoke(fp_plan, tmp_path / "graph.npz", "-o", tmp_path / "same.mcap", "--set", "transit.sequencing=same")
+    assert read_trajectory(tmp_path / "same.mcap", "plan", 1).envelope.summary["sequence"]["mode"] == "same"
+    assert given.envelope.summary["sequence"]["reversed"] == [False, False]

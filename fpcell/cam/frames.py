@@ -17,6 +17,14 @@ def tangents(points: np.ndarray, closed: bool) -> np.ndarray:
     return d / np.linalg.norm(d, axis=1, keepdims=True)
 
 
+def reversed_course(frames: np.ndarray) -> np.ndarray:
+    """Task frames (n, 4, 4) of a course laid the other way: the points in reverse order, each
+    frame turned by π about its Z (X keeps pointing along the direction of travel)."""
+    out = frames[::-1].copy()
+    out[:, :3, :2] *= -1.0
+    return out
+
+
 def task_frames(surface: Surface, curve: SurfaceCurve, closed: bool) -> np.ndarray:
     """Frames T_part_task (n, 4, 4), orthonormal and right-handed to rounding (~1e-15)."""
     z = surface.normals_at(curve.faces, curve.points)

@@ -58,7 +58,7 @@ def main(path_file, output, cell_name, allow_infeasible, jobs, plot_file, config
                  f"{summary['branches']} branches, {timing['total_s']:.2f} s -> {output}"]
         for c in summary["courses"]:
             st = ", ".join(f"{k} {v}" for k, v in c["by_status"].items() if v)
-            lines.append(f"  {c['id']}: {c['points']} points, {c['nodes']} nodes, admissible {c['admissible']} "
+            lines.append(f"  {c['id']}{' reversed' if c['reversed'] else ''}: {c['points']} points, {c['nodes']} nodes, admissible {c['admissible']} "
                          f"(min {c['min_admissible_per_point']} per point); {st}")
         if infeasible:
             lines.append(f"  warning: {len(infeasible)} task points without an admissible node (written anyway)")

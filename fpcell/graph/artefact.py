@@ -6,7 +6,9 @@ Arrays: ``grid`` (m, nP) rad (the last axis fastest; ``grid_shape`` (nP,)), ``st
 (n,) row of each task point in the path artefact, ``frames`` (n, 4, 4) its task frames
 T_part_task (what fp-plan's stage II regenerates nodes from), ``q_R`` (n, m, B, J) float32 rad (NaN where
 there is no IK solution or none inside the joint limits), ``status`` (n, m, B) uint8, ``turns`` (n, m, B) uint32, ``pair``
-(n, m, B) int16, ``counts`` (n, S) int32 nodes per status.
+(n, m, B) int16, ``counts`` (n, S) int32 nodes per status. ``course_reversed`` (C,) bool marks a
+course laid against the path's direction (``graph.directions: both``; schema 1.1, absent = all
+False): its task points in reverse order, each frame turned by π about its Z (``reversed_course``).
 """
 
 from dataclasses import dataclass
@@ -18,7 +20,7 @@ from fpcell.io import Envelope, write_npz
 from fpcell.io.npz import read_npz_digested
 
 KIND = "graph"
-SCHEMA = (1, 0)
+SCHEMA = (1, 1)
 COURSE_FIELDS = ("path_index", "frames", "q_R", "status", "turns", "pair", "counts")
 
 
@@ -34,6 +36,7 @@ class CourseGraph:
     turns: np.ndarray
     pair: np.ndarray
     counts: np.ndarray
+    reversed: bool = False
 
 
 @dataclass(frozen=True)
@@ -50,7 +53,8 @@ def write_graph(path, art: GraphArtefact) -> None:
     arrays = {"grid": art.grid, "grid_shape": np.asarray(art.grid_shape, dtype=np.int64),
               "status_names": np.array(art.status_names, dtype=str),
               "pair_names": np.array(art.pair_names, dtype=str),
-              "course_id": np.array([c.course_id for c in art.courses], dtype=str)}
+              "course_id": np.array([c.course_id for c in art.courses], dtype=str),
+              "course_reversed": np.array([c.reversed for c in art.courses], dtype=bool)}
     for c, course in enumerate(art.courses):
         for field in COURSE_FIELDS:
             arrays[f"c{c:03d}.{field}"] = getattr(course, field)
@@ -67,8 +71,9 @@ def read_graph_digested(path) -> tuple[GraphArtefact, str]:
     envelope, arrays, digest = read_npz_digested(path, KIND, SCHEMA[0])
     try:
         ids = [str(v) for v in arrays["course_id"]]
-        courses = tuple(CourseGraph(cid, *(arrays[f"c{c:03d}.{f}"] for f in COURSE_FIELDS))
-                        for c, cid in enumerate(ids))
+        backwards = arrays.get("course_reversed", np.zeros(len(ids), bool))
+        courses = tuple(CourseGraph(cid, *(arrays[f"c{c:03d}.{f}"] for f in COURSE_FIELDS), reversed=bool(r))
+                        for c, (cid, r) in enumerate(zip(ids, backwards)))
         art = GraphArtefact(envelope, arrays["grid"], arrays["grid_shape"],
                             tuple(str(v) for v in arrays["status_names"]),
                             tuple(str(v) for v in arrays["pair_names"]), courses)

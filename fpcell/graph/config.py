@@ -11,7 +11,7 @@ from fpcell.core.fields import Fields
 @dataclass(frozen=True)
 class GraphConfig:
     """Positioner sample values per axis (tuple of (m_a,) arrays, rad), singularity margins,
-    collision mode and course selection patterns."""
+    collision mode, course selection patterns and the directions built (forward | both)."""
 
     axis_samples: tuple[np.ndarray, ...]
     wrist_min: float
@@ -20,6 +20,7 @@ class GraphConfig:
     planar_min: float
     collision: str
     courses: tuple[str, ...]
+    directions: str
 
     @property
     def grid(self) -> np.ndarray:
@@ -65,7 +66,8 @@ def graph_config(section: dict, cell: Cell, source: str) -> GraphConfig:
         wrist_min=s.number("wrist_min", nonnegative=True), elbow_min=s.number("elbow_min", nonnegative=True),
         shoulder_min=s.number("shoulder_min_m", nonnegative=True), planar_min=s.number("planar_min", nonnegative=True),
         collision=f.string("collision", choices=("exact", "lazy")),
-        courses=tuple(_strings(f, "courses")))
+        courses=tuple(_strings(f, "courses")),
+        directions=f.string("directions", choices=("forward", "both")))
     s.done()
     f.done()
     return cfg

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpcell.cam.artefact import PathArtefact
+from fpcell.cam.frames import reversed_course
 from fpcell.cell.model import Cell
 from fpcell.core.digest import digest_json
 from fpcell.core.errors import ConfigError
@@ -63,8 +64,9 @@ def _evaluate_chunk(frames: np.ndarray) -> Nodes:
 def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict, source: str,
                 world=None, progress=None, timings: dict | None = None,
                 jobs: int = 1) -> tuple[GraphArtefact, list[Infeasible], dict]:
-    """Evaluate every node of the selected courses. Returns the artefact, the infeasible task
-    points, and the run's figures. ``jobs`` > 1 evaluates chunks of task points in forked worker
+    """Evaluate every node of the selected courses (with ``graph.directions: both`` each also
+    reversed, right after it). Returns the artefact, the infeasible task points of the forward
+    courses (a reversed course is an option fp-plan may drop), and the run's figures. ``jobs`` > 1 evaluates chunks of task points in forked worker
     processes (the same chunks, so the same result as ``jobs`` = 1); ``timings`` collects seconds
     per phase in the serial case."""
     global _WORKER
@@ -78,32 +80,39 @@ def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict,
         chunk = max(1, min(chunk, 2000 // (4 * jobs)))  # enough chunks to keep every worker busy
     courses, infeasible = [], []
     t0 = time.perf_counter()
-    selected = select_courses(path, cfg.courses, source)
-    rows_of = {c: np.arange(path.course_start[c], path.course_start[c + 1]) for c in selected}
-    batches = [(c, rows_of[c][s:s + chunk]) for c in selected for s in range(0, len(rows_of[c]), chunk)]
+    directions = (False, True) if cfg.directions == "both" else (False,)
+    todo = []  # (course, reversed, its path rows in laying order, its task frames)
+    for c in select_courses(path, cfg.courses, source):
+        rows = np.arange(path.course_start[c], path.course_start[c + 1])
+        for backwards in directions:
+            todo.append((c, backwards, rows[::-1] if backwards else rows,
+                         reversed_course(path.frames[rows]) if backwards else path.frames[rows]))
+    batches = [(k, frames[s:s + chunk]) for k, (_, _, _, frames) in enumerate(todo) for s in range(0, len(frames), chunk)]
     pool = None
     if jobs > 1:
         _WORKER = (cell, cfg, grid, world)
         pool = multiprocessing.get_context("fork").Pool(jobs)
-        results = pool.imap(_evaluate_chunk, [path.frames[rows] for _, rows in batches])  # in order, workers run ahead
+        results = pool.imap(_evaluate_chunk, [frames for _, frames in batches])  # in order, workers run ahead
     else:
         def serial():
-            for c, rows in batches:
-                yield _stored(evaluate(cell, cfg, path.frames[rows], grid, world, timings))
+            done = np.zeros(len(todo), np.int64)
+            for k, frames in batches:
+                yield _stored(evaluate(cell, cfg, frames, grid, world, timings))
+                c, backwards, rows, _ = todo[k]
+                done[k] += len(frames)
                 if progress:
-                    progress(f"{path.course_id[c]}: {rows[-1] - rows_of[c][0] + 1}/{len(rows_of[c])} task points")
+                    progress(f"{path.course_id[c]}{' reversed' if backwards else ''}: {done[k]}/{len(rows)} task points")
         results = serial()
-    for c in selected:
-        rows = rows_of[c]
-        parts = [next(results) for _ in range(sum(1 for b, _ in batches if b == c))]
+    for k, (c, backwards, rows, frames) in enumerate(todo):
+        parts = [next(results) for _ in range(sum(1 for b, _ in batches if b == k))]
         status = np.concatenate([p.status for p in parts])
         counts = np.stack([(status == s).sum(axis=(1, 2)) for s in Status], axis=1).astype(np.int32)
         cid = str(path.course_id[c])
-        courses.append(CourseGraph(cid, rows - rows[0], path.frames[rows], np.concatenate([p.q_R for p in parts]),
+        courses.append(CourseGraph(cid, rows - path.course_start[c], frames, np.concatenate([p.q_R for p in parts]),
                                    status, np.concatenate([p.turns for p in parts]),
-                                   np.concatenate([p.pair for p in parts]), counts))
+                                   np.concatenate([p.pair for p in parts]), counts, backwards))
         admissible = counts[:, list(ADMISSIBLE)].sum(axis=1)
-        for i in np.flatnonzero(admissible == 0):
+        for i in np.flatnonzero(admissible == 0) if not backwards else ():  # a reversed course is an option only
             reason = STATUS_NAMES[int(np.argmax(counts[i, 1:])) + 1]
             infeasible.append(Infeasible(cid, int(i), reason))
     if pool is not None:
@@ -125,7 +134,7 @@ def _summary(courses: list[CourseGraph], infeasible: list[Infeasible], cfg: Grap
     for c in courses:
         totals = c.counts.sum(axis=0)
         per_course.append({
-            "id": c.course_id, "points": int(len(c.path_index)),
+            "id": c.course_id, "reversed": c.reversed, "points": int(len(c.path_index)),
             "nodes": int(c.status.size), "admissible": int(totals[list(ADMISSIBLE)].sum()),
             "by_status": {name: int(v) for name, v in zip(STATUS_NAMES, totals)},
             "min_admissible_per_point": int(c.counts[:, list(ADMISSIBLE)].sum(axis=1).min()),

@@ -26,6 +26,7 @@ from fpcell.transit.config import transit_config
 from fpcell.transit.joints import branch_of
 
 KIND = "plan"
+LAZY_GROWTH = 0.2  # per round, the lazy loop checks this much more of the largest positioner step around the path
 SCHEMA = (1, 0)
 
 
@@ -63,13 +64,13 @@ def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: P
         n_r = len(cell.robot.limits.names)
         stats.lazy_rounds += 1
         # the path's unchecked nodes, and with them the unchecked nodes of the same layers and
-        # branch near the path (the DP's next choices), in one batch: within one largest
-        # positioner step in the first round, one step further in each next one
+        # branch near the path (the DP's next choices), in one batch: the path alone in the
+        # first round, within LAZY_GROWTH more of the largest positioner step in each next one
         rows = np.flatnonzero(unchecked[layers, res.node, res.branch])
         if rows.size:
             d = lg.q[rows, :, res.branch, n_r:] - lg.q[rows, res.node[rows], res.branch, n_r:][:, None]
             d = np.where(limits.angular[n_r:], wrap_diff(d), d)
-            near = np.all(np.abs(d) <= limits.max_step[n_r:] * (1 + round_) + 1e-12, axis=2)
+            near = np.all(np.abs(d) <= limits.max_step[n_r:] * LAZY_GROWTH * round_ + 1e-12, axis=2)
             li, ki = np.nonzero(unchecked[rows, :, res.branch] & near)
             li = rows[li]
             hit = node_collides(world, cell, frames, li, lg.q[li, ki, res.branch])
@@ -204,10 +205,12 @@ def _plan_one(c: int) -> tuple:
 
 def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dict, transit_section: dict,
                source: str, world=None, progress=None, jobs: int = 1) -> tuple[TrajectoryArtefact, list[CourseReport], dict]:
-    """Plan every course of the graph and, with ``plan.transits``, their order and the transits
-    between them (``transit`` section). Returns the trajectory artefact (None if no course is
-    planned), the courses without a plan, and the run's figures (wall time is kept out of the
-    artefact). InfeasibleError naming both courses when a transit cannot be found."""
+    """Plan every course of the graph (both directions where it holds them) and, with
+    ``plan.transits``, their order and directions and the transits between them (``transit``
+    section); without transits each course goes forward where it can, in the graph's order.
+    Returns the trajectory artefact (None if no course is planned), the courses that no
+    direction has a plan for, and the run's figures (wall time is kept out of the artefact).
+    InfeasibleError naming both courses when a transit cannot be found."""
     cfg = plan_config(section, source)
     gsection = graph.envelope.config["graph"]
     dims = tuple(int(v) for v in graph.grid_shape)
@@ -216,7 +219,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     if world is None and needs_world:
         from fpcell.cell.collision import CollisionWorld
         world = CollisionWorld(cell)
-    motions, reports, course_summaries = [], [], []
+    course_summaries = []
     t0 = time.perf_counter()
     global _WORKER
     _WORKER = (cell, cfg, gsection, source, graph, dims, steps, world)
@@ -230,38 +233,50 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
                 progress(f"{course.course_id} ({c + 1}/{len(graph.courses)})")
             planned.append(_plan_one(c))
     _WORKER = ()
+    options, failed, stats_of = {}, {}, {}  # course id: [forward, reversed] (index, course, motion) or None
     for c, (course, (motion, report, stats)) in enumerate(zip(graph.courses, planned)):
+        pair = options.setdefault(course.course_id, [None, None])
         if report is not None:
-            reports.append(report)
-            continue
-        motions.append((c, course, motion))
-        names = cell.joint_names + ("lay-down",)
-        share = np.bincount(motion.bottleneck, minlength=len(names)) / max(len(motion.bottleneck), 1)
-        course_summaries.append({
-            "id": course.course_id, "points": int(len(motion.t)), "time_s": round(float(motion.t[-1]), 6),
-            "branch": motion.branch, "stages": [{k: round(v, 6) if isinstance(v, float) else v
-                                                 for k, v in s.items()} for s in stats.stages],
-            "lazy_rounds": stats.lazy_rounds, "lazy_checked": stats.lazy_checked,
-            "bottleneck_share": {n: round(float(v), 4) for n, v in zip(names, share) if v > 0},
-        })
+            failed.setdefault(course.course_id, report)
+        else:
+            pair[int(course.reversed)] = (c, course, motion)
+            stats_of[c] = stats
+    reports = [failed[cid] for cid, pair in options.items() if pair == [None, None]]
+    options = [pair for pair in options.values() if pair != [None, None]]
     ply = {}
-    if cfg.transits and len(motions) > 1:
+    if cfg.transits and len(options) > 1:
         if world is None:
             from fpcell.cell.collision import CollisionWorld
             world = CollisionWorld(cell)
         tcfg = transit_config(transit_section, source)
-        seq = sequence(cell, [m for _, _, m in motions], tcfg)
-        motions = order_motions(cell, motions, seq)
+        seq, mode = sequence(cell, [tuple(x and x[2] for x in pair) for pair in options], tcfg)
+        motions = order_motions(cell, options, seq)
         ids = [c.course_id for _, c, _ in motions]
         transits = plan_transits(cell, world, [m for _, _, m in motions], ids, tcfg)
-        ply = {"sequence": {"order": ids, "method": seq.method, "estimate_s": round(seq.time, 6),
+        ply = {"sequence": {"order": ids, "reversed": [bool(c.reversed) for _, c, _ in motions],
+                            "mode": mode.value, "method": seq.method, "estimate_s": round(seq.time, 6),
                             "given_order_estimate_s": round(seq.given_time, 6), "saved_s": round(seq.saved, 6)},
                "transits": [{"from": a, "to": b, "waypoints": int(len(tr.q)),
                              "tcp_length_m": round(tr.transit.report.tcp_length, 4),
                              "replans": tr.transit.report.replans, "provisional_s": round(float(tr.dt.sum()), 6)}
                             for a, b, tr in zip(ids[:-1], ids[1:], transits)]}
     else:
+        motions = [pair[0] or pair[1] for pair in options]
         transits = []
+    for c, course, motion in motions:
+        other = next((round(float(x[2].t[-1]), 6) for pair in options for x in pair if x is not None
+                      and x[1].course_id == course.course_id and x[1].reversed != course.reversed), None)
+        stats = stats_of[c]
+        names = cell.joint_names + ("lay-down",)
+        share = np.bincount(motion.bottleneck, minlength=len(names)) / max(len(motion.bottleneck), 1)
+        course_summaries.append({
+            "id": course.course_id, "reversed": course.reversed, "points": int(len(motion.t)),
+            "time_s": round(float(motion.t[-1]), 6), "other_direction_time_s": other,
+            "branch": motion.branch, "stages": [{k: round(v, 6) if isinstance(v, float) else v
+                                                 for k, v in s.items()} for s in stats.stages],
+            "lazy_rounds": stats.lazy_rounds, "lazy_checked": stats.lazy_checked,
+            "bottleneck_share": {n: round(float(v), 4) for n, v in zip(names, share) if v > 0},
+        })
     wall = time.perf_counter() - t0
     summary = {"cell": graph.envelope.summary["cell"], "algorithm": cfg.algorithm.value, "courses": course_summaries,
                "planned": len(motions), "unplanned": len(reports),

@@ -1,9 +1,10 @@
 """A whole ply in one motion: the planned courses in a chosen order, joined by collision-free
 transits (retract, workspace path, approach; seed 001 §III.A–E, ``fpcell.transit``).
 
-The courses keep the directions the path gives them (a reversed course would need the graph of
-its reversed frames), so sequencing chooses their order only. Endless positioner axes take, for
-each course, the turn nearest to where the previous course left them. Transit waypoints get
+Sequencing chooses the order and, where the graph holds a course both ways (``graph.directions:
+both``), its direction, under ``transit.sequencing``; a direction without a plan is never chosen.
+Endless positioner axes take, for each course, the turn nearest to where the previous course
+left them. Transit waypoints get
 provisional times (each interval at its slowest joint's full speed, retract and approach at the
 approach speed); fp-smooth retimes them, jerk-limited, and verifies them on dense samples.
 """
@@ -45,21 +46,30 @@ def nearest_turn(cell: Cell, q: np.ndarray, reference: np.ndarray) -> np.ndarray
     return out
 
 
-def sequence(cell: Cell, motions: list[CourseMotion], cfg: TransitConfig) -> Sequence:
-    """Order of the planned courses minimising the estimated non-productive time (directions as
-    planned: the reversed entries of the cost array are infinite)."""
-    start = np.stack([m.q[0] for m in motions])
-    end = np.stack([m.q[-1] for m in motions])
-    endless = np.concatenate([np.zeros(len(cell.robot.limits.names), bool), cell.positioner.limits.endless])
+def sequence(cell: Cell, options: list[tuple[CourseMotion | None, CourseMotion | None]],
+             cfg: TransitConfig) -> tuple[Sequence, Sequencing]:
+    """Order and directions of the planned courses minimising the estimated non-productive time,
+    and the mode applied. options[i] = (forward, reversed) plans of course i, None where that
+    direction has none (its costs are infinite). ``cfg.sequencing`` applies where it leaves a
+    finite time; else (e.g. ``alternate`` without reversed plans) the directions are chosen among
+    the planned ones."""
+    r, p = cell.robot.limits, cell.positioner.limits
+    endless = np.concatenate([np.zeros(len(r.names), bool), p.endless])
+    none = np.full(len(endless), np.nan)
+    start = np.array([[m.q[0] if m is not None else none for m in pair] for pair in options])  # (n, 2, J)
+    end = np.array([[m.q[-1] if m is not None else none for m in pair] for pair in options])
     start = np.where(endless, np.mod(start, 2 * np.pi), start)  # the estimate takes each axis mod one turn
     end = np.where(endless, np.mod(end, 2 * np.pi), end)
-    r, p = cell.robot.limits, cell.positioner.limits
     velocity, acceleration = np.concatenate([r.velocity, p.velocity]), np.concatenate([r.acceleration, p.acceleration])
-    C = transit_costs(np.stack([start, start], 1), np.stack([end, end], 1), velocity,
-                      fixed=2 * cfg.retract / cfg.approach_speed, acceleration=acceleration)
-    C[:, 1], C[:, :, :, 1] = np.inf, np.inf
-    mode = Sequencing.GIVEN if cfg.sequencing is Sequencing.GIVEN else Sequencing.CHOSEN
-    return sequence_courses(C, mode, exact_max=cfg.exact_max_courses)
+    C = transit_costs(start, end, velocity, fixed=2 * cfg.retract / cfg.approach_speed, acceleration=acceleration)
+    C[np.isnan(C)] = np.inf
+    given_reverse = np.array([forward is None for forward, _ in options])
+    mode = cfg.sequencing
+    seq = sequence_courses(C, mode, given_reverse, exact_max=cfg.exact_max_courses)
+    if not np.isfinite(seq.time) and mode is not Sequencing.CHOSEN:
+        mode = Sequencing.CHOSEN
+        seq = sequence_courses(C, mode, given_reverse, exact_max=cfg.exact_max_courses)
+    return seq, mode
 
 
 def plan_transits(cell: Cell, world, motions: list[CourseMotion], ids: list[str], cfg: TransitConfig) -> list[PlyTransit]:
@@ -87,10 +97,11 @@ def plan_transits(cell: Cell, world, motions: list[CourseMotion], ids: list[str]
     return out
 
 
-def order_motions(cell: Cell, motions: list, seq: Sequence) -> list:
-    """The planned (index, course, motion) triples in sequence order, each course's endless
-    positioner axes on the turn nearest to the previous course's end."""
-    ordered = [motions[i] for i in seq.order]
+def order_motions(cell: Cell, options: list[tuple], seq: Sequence) -> list:
+    """The planned (index, course, motion) triples in sequence order and direction (options[i]
+    = the (forward, reversed) triples of course i), each course's endless positioner axes on
+    the turn nearest to the previous course's end."""
+    ordered = [options[i][int(d)] for i, d in zip(seq.order, seq.reverse)]
     out = [ordered[0]]
     for c, course, m in ordered[1:]:
         out.append((c, course, replace(m, q=nearest_turn(cell, m.q, out[-1][2].q[-1]))))
