@@ -270,3 +270,15 @@ def test_stdin_errors_name_stdin(monkeypatch):
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"junk")))
     with pytest.raises(ArtefactError, match="^<stdin>: not a valid fpcell .npz"):
         read_npz("-", "graph", 1)
+
+
+def test_incompressible_member_is_stored_and_reads_back(tmp_path):
+    noise = np.random.default_rng(0).random(300_000)  # 2.4 MB of float noise: deflate saves ~nothing
+    ramp = np.arange(300_000, dtype=np.float64)
+    data = pack_npz({"noise": noise, "ramp": ramp})
+    with zipfile.ZipFile(io.BytesIO(data)) as zf:
+        kinds = {i.filename: i.compress_type for i in zf.infolist()}
+    assert kinds == {"noise.npy": zipfile.ZIP_STORED, "ramp.npy": zipfile.ZIP_DEFLATED}
+    arrays, _ = unpack_npz(data, "x.npz")
+    assert np.array_equal(arrays["noise"], noise) and np.array_equal(arrays["ramp"], ramp)
+    assert pack_npz({"noise": noise, "ramp": ramp}) == data

@@ -3,14 +3,16 @@
 The archive is an ordinary zip that ``numpy.load`` opens: one ``<name>.npy`` member per array
 and a ``__envelope__.json`` member holding the envelope as canonical JSON. It is written
 byte-for-byte reproducibly (sorted members, fixed timestamps, attributes and deflate level,
-C-order array data), so identical inputs give identical files and digests. Object arrays are
-refused on write and never unpickled on read.
+C-order array data; a member that deflate cannot shrink is stored, decided from its bytes), so
+identical inputs give identical files and digests. Object arrays are refused on write and never
+unpickled on read.
 """
 
 import io
 import os
 import re
 import zipfile
+import zlib
 
 import numpy as np
 
@@ -23,6 +25,7 @@ ENVELOPE_MEMBER = "__envelope__.json"
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 _DATE = (1980, 1, 1, 0, 0, 0)
 _LEVEL = 6
+PROBE = 1 << 20  # bytes of a member deflated to decide whether deflating it pays
 
 
 def pack_npz(arrays: dict[str, np.ndarray], extra: dict[str, bytes] | None = None) -> bytes:
@@ -48,9 +51,18 @@ def pack_npz(arrays: dict[str, np.ndarray], extra: dict[str, bytes] | None = Non
             info = zipfile.ZipInfo(member, date_time=_DATE)
             info.create_system = 3  # fixed, else it depends on the writing OS
             info.external_attr = 0o644 << 16
-            info.compress_type = zipfile.ZIP_DEFLATED
+            info.compress_type = _compression(members[member])
             zf.writestr(info, members[member], compresslevel=_LEVEL)
     return out.getvalue()
+
+
+def _compression(data: bytes) -> int:
+    """ZIP_DEFLATED, or ZIP_STORED for a member whose first PROBE bytes deflate by less than
+    10 % (dense float samples: deflating them takes seconds and saves next to nothing)."""
+    probe = data[:PROBE]
+    if len(data) > PROBE and len(zlib.compress(probe, 1)) > 0.9 * len(probe):
+        return zipfile.ZIP_STORED
+    return zipfile.ZIP_DEFLATED
 
 
 def unpack_npz(data: bytes, path) -> tuple[dict[str, np.ndarray], dict[str, bytes]]:

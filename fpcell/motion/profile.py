@@ -25,7 +25,7 @@ from fpcell.plan.pipeline import exact_robot_joints
 POLY_DEGREE = 5
 SPLINE_MIN_POINTS = 5        # make_smoothing_spline needs at least this many knots
 LAMBDA_RANGE = (-12.0, 12.0)  # log10 of the spline's smoothing weight, searched by bisection
-BISECTIONS = 48
+BISECTIONS = 20            # log10 λ to 24 / 2^20 ≈ 2e-5 (λ to 0.005 %)
 
 
 def poly5(t: np.ndarray, q: np.ndarray) -> np.ndarray:
