@@ -56,6 +56,12 @@ def main(graph_file, output, plot_file, jobs, config_file, overrides, as_json, v
             necks = ", ".join(f"{k} {100 * v:.0f} %" for k, v in sorted(c["bottleneck_share"].items(),
                                                                          key=lambda kv: -kv[1])[:3])
             stages = " → ".join(f"{s['total_s']:.3f} s" for s in c["stages"])
-            lines.append(f"  {c['id']}: {c['points']} points, {c['time_s']:.3f} s (stages {stages}), branch "
+            lines.append(f"  {c['id']}{' reversed' if c['reversed'] else ''}: {c['points']} points, {c['time_s']:.3f} s (stages {stages}), branch "
                          f"{c['branch']}, bottleneck {necks}" + (f", lazy rounds {c['lazy_rounds']}" if c["lazy_rounds"] else ""))
+        if "sequence" in summary:
+            seq = summary["sequence"]
+            lines.append(f"  sequence ({seq['mode']}, {seq['method']}): {sum(seq['reversed'])} of {len(seq['order'])} "
+                         f"courses reversed, non-productive time estimate {seq['estimate_s']:.2f} s, "
+                         f"{seq['saved_s']:.2f} s less than the path's order and directions; "
+                         f"{len(summary['transits'])} transits")
         click.echo("\n".join(lines), err=output == "-")
