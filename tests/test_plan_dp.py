@@ -423,6 +423,11 @@ def assert_same(a: PlanResult, b: PlanResult):
     assert np.array_equal(a.node, b.node) and a.total == b.total and a.binding == b.binding
 
 
+def test_sparse_velocity_kernel_on_a_single_layer():
+    for ok in ([[False, True, True]], [[False, False, False]]):
+        assert_same(*_kernel_pair(line_graph([[3.0, 1.0, 2.0]], ok=ok), one_joint(), "velocity"))
+
+
 @SETTINGS
 @given(cases())
 def test_sparse_velocity_kernel_equals_the_dense_one(case):

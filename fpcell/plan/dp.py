@@ -28,13 +28,13 @@ layer, the previous layer is copied into arrays padded by the largest window off
 copies on a wrapping axis, unreachable cost elsewhere) so that every window offset reads a
 contiguous row and the joint loops vectorise. Sparse kernels (real cells: 10–25 % admissible)
 visit admissible nodes and reached predecessors only; the sparse velocity kernel takes the
-positioner's share of the edge times from a table per window and bounds the scan of a node by
-it where the positioner values lie on the lattice (checked as nodes are visited, else every
-joint is computed); the sparse exact kernel also drops, before
-any test (17), the edges that no pair into their first node can pass (a per-node hull of the
-velocities, ``_velocity_hull``). Both kinds give the same results, ties included. Edge times
-multiply by 1/velocity and wrap angles as ``wrap_diff`` does, so ``path_times`` repeats them bit
-for bit.
+positioner's share of the edge times from a table per window and, where the positioner values
+lie on the lattice (checked as nodes are visited, else every joint is computed), bounds the scan
+of a node by it and skips the groups of predecessors that this lower bound rules out; the sparse
+exact kernel also drops, before any test (17), the edges that no pair into their first node can
+pass (a per-node hull of the velocities, ``_velocity_hull``). Both kinds give the same results,
+ties included. Edge times multiply by 1/velocity and wrap angles as ``wrap_diff`` does, so
+``path_times`` repeats them bit for bit.
 """
 
 import itertools
@@ -347,7 +347,8 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
 @njit(cache=True)
 def _window_preds(off, nw, dims, wrap, pj, npj):
     """Predecessors of every lattice node k through the nw offsets off (W, 2) of a window, in
-    window order, off-lattice ones left out: pj[k, :npj[k]] (M, W) int32, npj (M,) int64."""
+    window order, off-lattice ones left out: pj[k, :npj[k]] (M, ≥ W) uint32, 0 after them;
+    npj (M,) int64."""
     m1, m2 = dims[0], dims[1]
     for k in range(m1 * m2):
         k1, k2 = k // m2, k % m2
@@ -359,6 +360,7 @@ def _window_preds(off, nw, dims, wrap, pj, npj):
             pj[k, c] = j
             c += 1
         npj[k] = c
+        pj[k, c:] = 0
 
 
 @njit(cache=True)
@@ -367,25 +369,43 @@ def _lattice_values(q, ok, L):
     the positioner values if they lie on the lattice; NaN where never admissible."""
     n, M, B, J = q.shape
     lat = np.full((M, L), np.nan)
+    some = np.zeros(M * B, np.uint8)  # admissible in some layer (a pass that vectorises)
+    for i in range(n):
+        row = ok[i].reshape(M * B)
+        for x in range(M * B):
+            some[x] |= row[x]
+    todo = np.empty(M, np.int64)  # the nodes not found yet: todo[:left]
+    left = 0
     for k in range(M):
-        found = False
-        for i in range(n):
+        if some[k * B:(k + 1) * B].any():
+            todo[left] = k
+            left += 1
+    for i in range(n):  # layer by layer (the memory order of ok)
+        kept = 0
+        for x in range(left):
+            k = todo[x]
             for b in range(B):
                 if ok[i, k, b]:
                     lat[k] = q[i, k, b, J - L:]
-                    found = True
                     break
-            if found:
-                break
+            else:
+                todo[kept] = k
+                kept += 1
+        left = kept
+        if left == 0:
+            break
     return lat
 
 
 @njit(cache=True)
 def _lattice_times(lat, c0, inv_v, max_step, angular, pj, npj, T, S):
-    """Times (M, W) s of the joints c0 … c0 + L − 1 over the edges pj[k, w] → k between nodes that
-    hold the lattice values lat (M, L), computed as the kernels do (inf past max_step or for a NaN
-    value — a node never admissible): T[k, w] that edge's, S[k, w] the least over pj[k, w:npj[k]]."""
+    """Times (M, ≥ W) s of the joints c0 … c0 + L − 1 over the edges pj[k, w] → k between nodes
+    that hold the lattice values lat (M, L), computed as the kernels do (inf past max_step or for
+    a NaN value — a node never admissible; inf from npj[k] on): T[k, w] that edge's, S[k, w] the
+    least over pj[k, w:npj[k]]."""
     for k in range(npj.shape[0]):
+        T[k, npj[k]:] = np.inf
+        S[k, npj[k]:] = np.inf
         s = np.inf
         for w in range(npj[k] - 1, -1, -1):
             j = pj[k, w]
@@ -415,6 +435,9 @@ def _on_lattice(q, i, k, b, lat):
     return True
 
 
+SCAN = 4  # predecessors whose lattice bounds the sparse velocity kernel checks together
+
+
 @njit(cache=True)
 def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wrap, off, noff, win, lat):
     """The velocity DP of ``_node_dp`` (same costs, same ties: the first window offset wins)
@@ -422,66 +445,85 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
     are inadmissible (real cells: 10–20 % admissible). Predecessors come from a table per window
     (``_window_preds``). Where node k and every reached node of layer i − 1 hold the lattice
     values lat (M, L) in their last L joints (the positioner; checked as nodes are visited), the
-    times of those joints come from a table (``_lattice_times``) and k stops scanning once the
-    min cost of layer i − 1 + max(t_min, least such time of the remaining offsets) cannot beat
-    its best; elsewhere every joint is computed, positioner first (where far offsets lose), and
-    the bound is t_min alone. P as ``_node_dp`` but undefined (not −1) where unreached."""
+    times of those joints come from a table (``_lattice_times``): k scans its predecessors SCAN
+    at a time, skips a group where none has cost + that time (a lower bound) under its best, and
+    stops once the min cost of layer i − 1 + max(t_min, least such time of the remaining
+    offsets) cannot beat it; elsewhere every joint is computed, positioner first (where far
+    offsets lose), and the bound is t_min alone. The robot joints of a candidate stop at the
+    first that makes it lose (its time only grows).
+
+    Returns node (n,) int64 and branch of the optimum (ties: lowest branch, then node), its cost
+    s (inf if none), the dead layer (−1 if none) and reached (M, B) bool, the nodes of layer
+    dead − 1 that a path reaches (for dead ≥ 1).
+    """
     n, M, B, J = q.shape
     L = lat.shape[1]
-    P = np.empty((n, M, B), np.int32)
+    W = -(-off.shape[1] // SCAN) * SCAN  # the tables padded to whole groups (pj 0, times inf)
+    P = np.empty((n, M, B), np.int32)  # best predecessor (undefined where unreached)
     D = np.full((2, B, M), np.inf)
-    dmin = np.empty(B)
-    pj = np.empty((M, off.shape[1]), np.int32)
+    dmin = np.full((2, B), np.inf)  # the least cost of each branch in layers i − 1, i
+    pj = np.empty((M, W), np.uint32)  # unsigned: no negative-index wrap on Dp[b, j]
     npj = np.empty(M, np.int64)
-    T, S = np.empty((M, off.shape[1])), np.empty((M, off.shape[1]))
+    T, S = np.empty((M, W)), np.empty((M, W))
     table = -1  # the window whose predecessors pj (and times T, S) hold
-    if not _start(ok, D[0]):
-        return P, D[0], 0
     on = np.ones((2, B), np.bool_)  # every reached node of the layer holds the lattice values
+    node = np.zeros(n, np.int64)
     for k in range(M):
         for b in range(B):
-            if ok[0, k, b] and not _on_lattice(q, 0, k, b, lat):
-                on[0, b] = False
+            if ok[0, k, b]:
+                D[0, b, k] = dmin[0, b] = 0.0
+                if not _on_lattice(q, 0, k, b, lat):
+                    on[0, b] = False
+    if not (dmin[0] == 0.0).any():
+        return node, -1, np.inf, 0, ok[0]
     for i in range(1, n):
         Dp, Dc = D[(i - 1) % 2], D[i % 2]
+        dp, dc = dmin[(i - 1) % 2], dmin[i % 2]
         onp, onc = on[(i - 1) % 2], on[i % 2]
         if win[i] != table:
             table = win[i]
             _window_preds(off[table], noff[table], dims, wrap, pj, npj)
             _lattice_times(lat, J - L, inv_v, max_step, angular, pj, npj, T, S)
         Dc[:] = np.inf
+        dc[:] = np.inf
         onc[:] = True
         tmin, tmax = t_min[i], t_max[i]
-        for b in range(B):
-            dmin[b] = Dp[b].min()
-        reached = False
         for k in range(M):
             for b in range(B):
-                if not ok[i, k, b] or dmin[b] == np.inf:  # inadmissible, or no path into layer i − 1
+                if not ok[i, k, b] or dp[b] == np.inf:  # inadmissible, or no path into layer i − 1
                     continue
                 kon = _on_lattice(q, i, k, b, lat)
                 best, arg = np.inf, -1
                 if kon and onp[b]:
-                    for w in range(npj[k]):
-                        s = S[k, w] if S[k, w] > tmin else tmin
-                        if not dmin[b] + s < best:
+                    for w0 in range(0, W, SCAN):
+                        s = S[k, w0] if S[k, w0] > tmin else tmin
+                        if not dp[b] + s < best:
                             break  # no remaining candidate is cheaper
-                        j = pj[k, w]
-                        t = T[k, w] if T[k, w] > tmin else tmin
-                        dj = Dp[b, j]
-                        if not t + dj < best:  # cannot improve (also skips unreached j)
+                        hit = False
+                        for w in range(w0, w0 + SCAN):
+                            t = T[k, w] if T[k, w] > tmin else tmin
+                            hit |= t + Dp[b, pj[k, w]] < best
+                        if not hit:
                             continue
-                        step_ok = True
-                        for c in range(J - L):  # the robot joints, no early exit: branch-free is faster
-                            x = q[i, k, b, c] - q[i - 1, j, b, c]
-                            if angular[c]:
-                                x -= TWO_PI * np.ceil((x - PI) * INV_TWO_PI)
-                            a = abs(x)
-                            step_ok &= a <= max_step[c]
-                            a *= inv_v[c]
-                            t = a if a > t else t
-                        if step_ok and t <= tmax and t + dj < best:
-                            best, arg = t + dj, j
+                        for w in range(w0, w0 + SCAN):
+                            j = pj[k, w]
+                            t = T[k, w] if T[k, w] > tmin else tmin
+                            dj = Dp[b, j]
+                            if not t + dj < best:  # cannot improve (also skips unreached j)
+                                continue
+                            step_ok = True
+                            for c in range(J - L):  # the robot joints
+                                x = q[i, k, b, c] - q[i - 1, j, b, c]
+                                if angular[c]:
+                                    x -= TWO_PI * np.ceil((x - PI) * INV_TWO_PI)
+                                a = abs(x)
+                                step_ok &= a <= max_step[c]
+                                a *= inv_v[c]
+                                t = a if a > t else t
+                                if not t + dj < best:
+                                    break
+                            if step_ok and t <= tmax and t + dj < best:
+                                best, arg = t + dj, j
                 else:
                     for w in range(npj[k]):
                         j = pj[k, w]
@@ -504,17 +546,25 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
                                     break  # t only grows: this candidate cannot improve
                         if t <= tmax and t + dj < best:
                             best, arg = t + dj, j
-                            if best <= dmin[b] + tmin:
+                            if best <= dp[b] + tmin:
                                 break  # no later candidate is cheaper
                 if arg >= 0:
                     Dc[b, k] = best
                     P[i, k, b] = arg
-                    reached = True
+                    dc[b] = best if best < dc[b] else dc[b]
                     if not kon:
                         onc[b] = False
-        if not reached:
-            return P, Dp, i
-    return P, D[(n - 1) % 2], -1
+        if not (dc < np.inf).any():
+            return node, -1, np.inf, i, (Dp < np.inf).T.copy()
+    Dl = D[(n - 1) % 2]
+    bb, cost = -1, np.inf
+    for b in range(B):
+        for k in range(M):
+            if Dl[b, k] < cost:
+                bb, cost, node[n - 1] = b, Dl[b, k], k
+    for i in range(n - 1, 0, -1):
+        node[i - 1] = P[i, node[i], bb]
+    return node, bb, cost, -1, ok[0]
 
 
 @njit(cache=True)
@@ -1012,8 +1062,12 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
     args = (graph.q, graph.ok, graph.t_min, graph.t_max, 1.0 / limits.velocity, limits.max_step,
             limits.acceleration, limits.angular, dims, wraps, off, noff, win)
     sparse = np.count_nonzero(graph.ok) < SPARSE_BELOW * graph.ok.size
-    if algorithm is Algorithm.EXACT and n >= 2 and sparse:
-        node, b, total, dead, reached = _sparse_pair_dp(*args, _window_ids(off, noff, dims, wraps))
+    if sparse and (algorithm is Algorithm.VELOCITY or (algorithm is Algorithm.EXACT and n >= 2)):
+        if algorithm is Algorithm.EXACT:
+            node, b, total, dead, reached = _sparse_pair_dp(*args, _window_ids(off, noff, dims, wraps))
+        else:
+            lat = _lattice_values(graph.q, graph.ok, min(len(graph.dims), J))
+            node, b, total, dead, reached = _sparse_velocity_dp(*args[:6], *args[7:], lat)
         if dead >= 0:
             return PlanResult(False, np.zeros(0, np.int64), -1, np.zeros(0), math.inf, dead,
                               binding_counts(graph, limits, dead, reached))
@@ -1021,10 +1075,6 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
     if algorithm is Algorithm.EXACT and n >= 2:
         ptr, cost, dead = _pair_dp(*args)
         reached = graph.ok[0] if dead == 1 else (cost < np.inf).any(axis=1).T
-    elif algorithm is Algorithm.VELOCITY and sparse:
-        lat = _lattice_values(graph.q, graph.ok, min(len(graph.dims), J))
-        P, cost, dead = _sparse_velocity_dp(*args[:6], *args[7:], lat)
-        reached = (cost < np.inf).T
     else:
         P, cost, dead = _node_dp(*args, 2 if algorithm is Algorithm.PAPER else n)
         reached = (cost < np.inf).T
