@@ -21,7 +21,8 @@ from fpcell.transit.config import transit_config
 from fpcell.transit.ends import configuration_at
 from fpcell.transit.joints import branch_of, continue_ik, interpolate_path, tcp_pose
 from fpcell.transit.retract import approach, retract
-from fpcell.transit.timing import joint_limits, time_transit
+from fpcell.motion.timing import joint_limits
+from fpcell.transit.timing import time_transit
 from fpcell.transit.transit import TransitPlanner
 from fpcell.transit.workspace import EMPTY, decompose
 

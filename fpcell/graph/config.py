@@ -67,7 +67,8 @@ def graph_config(section: dict, cell: Cell, source: str) -> GraphConfig:
         shoulder_min=s.number("shoulder_min_m", nonnegative=True), planar_min=s.number("planar_min", nonnegative=True),
         collision=f.string("collision", choices=("exact", "lazy")),
         courses=tuple(_strings(f, "courses")),
-        directions=f.string("directions", choices=("forward", "both")))
+        # artefacts of graph schema 1.0 predate the key: their graphs are forward only
+        directions=f.string("directions", choices=("forward", "both")) if f.has("directions") else "forward")
     s.done()
     f.done()
     return cfg

@@ -25,7 +25,7 @@ from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
 from fpcell.motion.config import SmoothConfig, smooth_config
 from fpcell.motion.profile import apply_profile, smooth_profile
 from fpcell.motion.spline import fit
-from fpcell.motion.timing import JointLimits, TimingResult, retime
+from fpcell.motion.timing import JointLimits, TimingResult, joint_limits, retime
 from fpcell.motion.verification import Verification, tcp_in_part, verify_course
 from fpcell.plan.config import plan_config
 
@@ -69,12 +69,6 @@ class PieceResult:
     timing: TimingResult
     verification: Verification
     planned_time: float
-
-
-def joint_limits(cell: Cell) -> JointLimits:
-    """Velocity, acceleration and jerk limits (J,) of robot joints then positioner axes."""
-    r, p = cell.robot.limits, cell.positioner.limits
-    return JointLimits(*(np.concatenate([getattr(r, k), getattr(p, k)]) for k in ("velocity", "acceleration", "jerk")))
 
 
 def pieces(plan: TrajectoryArtefact) -> list[Piece]:

@@ -40,6 +40,7 @@ from scipy.interpolate import BSpline
 from scipy.linalg import solve_banded
 from scipy.optimize import linprog
 
+from fpcell.cell.model import Cell
 from fpcell.motion.spline import CubicSpline, fit, interval_peaks, jerk_integral, knot_accelerations, tridiagonal
 
 VERIFY_DT = 1e-3  # s, dense-sample period of the verification
@@ -68,6 +69,12 @@ class JointLimits:
             if value.ndim != 1 or value.shape != np.shape(self.velocity) or not (value > 0).all():
                 raise ValueError(f"JointLimits: {name} must be a (J,) array of values > 0, like velocity")
             object.__setattr__(self, name, value)
+
+
+def joint_limits(cell: Cell) -> JointLimits:
+    """The cell's limits (J,): robot joints then positioner axes."""
+    r, p = cell.robot.limits, cell.positioner.limits
+    return JointLimits(*(np.concatenate([getattr(r, k), getattr(p, k)]) for k in ("velocity", "acceleration", "jerk")))
 
 
 class TimingStatus(enum.Enum):

@@ -20,7 +20,7 @@ from fpcell.cell.collision import CollisionWorld
 from fpcell.cell.model import Cell
 from fpcell.core.errors import InfeasibleError
 from fpcell.motion.spline import CubicSpline
-from fpcell.motion.timing import JointLimits, retime
+from fpcell.motion.timing import JointLimits, joint_limits, retime
 from fpcell.transit.config import TransitConfig
 from fpcell.transit.joints import interpolate_path
 from fpcell.transit.transit import Transit
@@ -38,13 +38,6 @@ class TransitTiming:
     approach: CubicSpline
     duration: float
     checks: int
-
-
-def joint_limits(cell: Cell) -> JointLimits:
-    """Velocity, acceleration and jerk limits (J,) of robot then positioner."""
-    r, p = cell.robot.limits, cell.positioner.limits
-    return JointLimits(np.concatenate([r.velocity, p.velocity]), np.concatenate([r.acceleration, p.acceleration]),
-                       np.concatenate([r.jerk, p.jerk]))
 
 
 def time_transit(cell: Cell, world: CollisionWorld, transit: Transit, cfg: TransitConfig,
