@@ -242,3 +242,24 @@ def test_positioner_swings_the_part_into_a_planted_block():
     assert np.array_equal(res.pair, world.check_exact(np.zeros((len(q_P), 6)), q_P).pair)
     assert all(world.pair_groups[p] == "positioner" and "environment:block" in world.pair_names[p]
                for p in res.pair[res.collides])
+
+
+@pytest.mark.parametrize("name", REFERENCE_CELLS)
+def test_gap_kernel_equals_the_numpy_bounds(worlds, name):
+    """The compiled broad phase against its definition in numpy: a's bounding sphere vs b's box
+    (b world-fixed), vs the part's surface bound, or vs b's bounding sphere."""
+    world, rng = worlds[name], np.random.default_rng(5)
+    q_R, q_P = task_like_nodes(world.cell, 200, rng)
+    R, t = world._poses(q_R, q_P)
+    pairs = np.arange(len(world.pair_names))
+    a, b, kind = world._pa, world._pb, world._kind
+    d = t[:, a] - t[:, b]
+    expected = np.sqrt(np.einsum("npi,npi->np", d, d)) - world._radius[a] - world._radius[b]
+    fixed, at_part = kind == 0, kind == 1
+    local = np.einsum("pji,npj->npi", world._R_cb[b[fixed]], t[:, a[fixed]] - world._t_cb[b[fixed]])
+    gap = np.maximum(np.abs(local) - world._half[b[fixed]], 0.0)
+    expected[:, fixed] = np.linalg.norm(gap, axis=2) - world._radius[a[fixed]]
+    part = world._part
+    local = np.einsum("nji,npj->npi", R[:, part], t[:, a[at_part]] - t[:, part, None])
+    expected[:, at_part] = world._sdf.lower_bound(local) - world._radius[a[at_part]]
+    assert np.allclose(world._gaps(R, t, pairs), expected, rtol=0, atol=1e-12)

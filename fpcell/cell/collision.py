@@ -53,6 +53,7 @@ from dataclasses import dataclass
 import fcl
 import numpy as np
 import trimesh
+from numba import njit
 from scipy import ndimage
 
 from fpcell.cam.mesh import load_part_mesh
@@ -311,10 +312,6 @@ class CollisionWorld:
         self._can_meet = np.array([g == GROUPS.index("head-part") or self._within_reach(reach, a, b)
                                    for g, a, b in candidates], dtype=bool)
         self._kind = np.where(self._pb == self._part, _AT_PART, np.where(self._carrier[self._pb] == 0, _FIXED, _MOVING))
-        fixed = np.unique(self._pb[self._kind == _FIXED])  # world-fixed bodies b: rotations side by side
-        self._fixed_col = np.searchsorted(fixed, self._pb)
-        self._fixed_R = np.concatenate(list(self._R_cb[fixed]) or [np.zeros((3, 0))], axis=1)
-        self._fixed_t = np.einsum("fj,fji->fi", self._t_cb[fixed], self._R_cb[fixed])  # box centres, rotated
         smaller_a = self._radius[self._pa] <= self._radius[self._pb]
         self._small = np.where(smaller_a, self._pa, self._pb)
         self._large = np.where(smaller_a, self._pb, self._pa)
@@ -467,24 +464,10 @@ class CollisionWorld:
         """(n, P) lower bounds (m) of the distance between the bodies of each pair at each node,
         from a's bounding sphere: vs b's box (b world-fixed), the part's surface distance bound,
         or b's bounding sphere (b moving)."""
-        kind = self._kind[pairs]
-        fixed, at_part, moving = (np.flatnonzero(kind == k) for k in (_FIXED, _AT_PART, _MOVING))
-        n = len(R)
-        gaps = np.empty((n, len(pairs)))
-        # world-fixed b: all boxes in one product
-        a, col = self._pa[pairs[fixed]], self._fixed_col[pairs[fixed]]
-        local = (t.reshape(-1, 3) @ self._fixed_R).reshape(n, t.shape[1], len(self._fixed_t), 3)[:, a, col]
-        local -= self._fixed_t[col]
-        np.abs(local, out=local)
-        local -= self._half[self._pb[pairs[fixed]]]
-        gap = np.maximum(local, 0.0, out=local)
-        gaps[:, fixed] = np.sqrt(np.einsum("npi,npi->np", gap, gap)) - self._radius[a]
-        a = self._pa[pairs[at_part]]
-        local = (t[:, a] - t[:, self._part, None]) @ R[:, self._part]
-        gaps[:, at_part] = self._sdf.lower_bound(local) - self._radius[a]
-        a, b = self._pa[pairs[moving]], self._pb[pairs[moving]]
-        d = t[:, a] - t[:, b]
-        gaps[:, moving] = np.sqrt(np.einsum("npi,npi->np", d, d)) - self._radius[a] - self._radius[b]
+        sdf = self._sdf
+        gaps = np.empty((len(R), len(pairs)))
+        _gaps_kernel(R, t, self._kind[pairs], self._pa[pairs], self._pb[pairs], self._R_cb, self._t_cb, self._half,
+                     self._radius, self._part, sdf.origin, sdf.cell, sdf.shape, sdf.bound, sdf.centre, sdf.half, gaps)
         return gaps
 
     def _refine(self, R: np.ndarray, t: np.ndarray, nodes: np.ndarray, items: np.ndarray, margin=EPS):
@@ -649,6 +632,45 @@ def _boxes_maybe(RA, tA, a, RB, tB, b, margin) -> np.ndarray:
             sep |= np.abs(t[i2] * R[i1][k] - t[i1] * R[i2][k]) > \
                 a[i1] * Q[i2][k] + a[i2] * Q[i1][k] + b[k1] * Q[i][k2] + b[k2] * Q[i][k1] + margin
     return ~sep
+
+
+@njit(cache=True)
+def _gaps_kernel(R, t, kind, pa, pb, R_cb, t_cb, half, radius, part, origin, cell, shape, bound, centre, box_half, out):
+    """``CollisionWorld._gaps`` into out (n, P): per node and pair (kind, bodies a, b), a's bounding
+    sphere vs b's box (b world-fixed: box frame R_cb[b], t_cb[b]), vs the part's surface bound
+    (``_SurfaceDistance.lower_bound`` in the part's box frame) or vs b's bounding sphere."""
+    n, P = out.shape
+    local = np.empty(3)
+    for i in range(n):
+        for p in range(P):
+            a, b = pa[p], pb[p]
+            if kind[p] == _MOVING:
+                d2 = 0.0
+                for c in range(3):
+                    d = t[i, a, c] - t[i, b, c]
+                    d2 += d * d
+                out[i, p] = np.sqrt(d2) - radius[a] - radius[b]
+                continue
+            Rb, tb = (R_cb[b], t_cb[b]) if kind[p] == _FIXED else (R[i, part], t[i, part])
+            for c in range(3):  # a's centre in b's box frame: Rbᵀ (t_a − t_b)
+                local[c] = (Rb[0, c] * (t[i, a, 0] - tb[0]) + Rb[1, c] * (t[i, a, 1] - tb[1])
+                            + Rb[2, c] * (t[i, a, 2] - tb[2]))
+            extent = half[b] if kind[p] == _FIXED else box_half
+            offset = 0.0 if kind[p] == _FIXED else 1.0
+            g2 = 0.0
+            for c in range(3):  # outside distance to the box (the part: its bounding box about centre)
+                g = abs(local[c] - offset * centre[c]) - extent[c]
+                g2 += g * g if g > 0 else 0.0
+            gap = np.sqrt(g2)
+            if kind[p] == _AT_PART:
+                inside, flat = True, 0
+                for c in range(3):
+                    v = int(np.floor((local[c] - origin[c]) / cell))
+                    inside &= 0 <= v < shape[c]
+                    flat = flat * shape[c] + v
+                if inside and bound[flat] > gap:
+                    gap = bound[flat]
+            out[i, p] = gap - radius[a]
 
 
 class _SurfaceDistance:
