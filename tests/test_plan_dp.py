@@ -419,8 +419,10 @@ def _kernel_pair(g, lim, algorithm):
 
 
 def assert_same(a: PlanResult, b: PlanResult):
+    """Equal results, bit for bit (the sparse velocity kernel's edge times included)."""
     assert a.feasible == b.feasible and a.branch == b.branch and a.dead_layer == b.dead_layer
     assert np.array_equal(a.node, b.node) and a.total == b.total and a.binding == b.binding
+    assert np.array_equal(a.dt, b.dt)
 
 
 def test_sparse_velocity_kernel_on_a_single_layer():
@@ -488,3 +490,17 @@ def test_sparse_velocity_kernel_on_lattice_positioners(case):
     assert_same(sparse, dense)
     best, _, _ = brute(g, lim, ref_edges(g, lim), accel=False)
     assert sparse.total == pytest.approx(best, rel=1e-12) if best < INF else not sparse.feasible
+
+
+@SETTINGS
+@given(cases())
+def test_window_offsets_cache_is_not_shared(case):
+    """The offset lists come from a cache: changing what window_offsets returns changes no later
+    result."""
+    import fpcell.plan.dp as dp
+    g, _ = case
+    first = dp.window_offsets(g)
+    copies = [a.copy() for a in first]
+    for a in first:
+        a[...] = 99
+    assert all(np.array_equal(a, b) for a, b in zip(dp.window_offsets(g), copies))

@@ -37,6 +37,7 @@ ties included. Edge times multiply by 1/velocity and wrap angles as ``wrap_diff`
 ``path_times`` repeats them bit for bit.
 """
 
+import functools
 import itertools
 import math
 
@@ -77,6 +78,18 @@ def _lattice(graph: LayeredGraph) -> tuple[np.ndarray, np.ndarray]:
     return np.array(graph.dims, np.int64), graph.wrap.copy()
 
 
+@functools.lru_cache(maxsize=1024)
+def _window(key: tuple[int, int, int, int], dims: tuple[int, int], wraps: tuple[bool, bool]) -> np.ndarray:
+    """(W, 2) int64, read-only: the offsets of the window key = (lo1, lo2, hi1, hi2) over the
+    two-axis lattice in window order."""
+    axes = [_axis_offsets(key[a], key[2 + a], dims[a], wraps[a]) for a in range(2)]
+    rank = {a: {d: r for r, d in enumerate(axes[a])} for a in range(2)}
+    out = np.array(sorted(itertools.product(*axes), key=lambda o: (abs(o[0]) + abs(o[1]), rank[0][o[0]], rank[1][o[1]])),
+                   dtype=np.int64).reshape(-1, 2)
+    out.flags.writeable = False
+    return out
+
+
 def window_offsets(graph: LayeredGraph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The distinct windows of the graph as offset lists over the two-axis lattice (``_lattice``).
 
@@ -84,28 +97,23 @@ def window_offsets(graph: LayeredGraph) -> tuple[np.ndarray, np.ndarray, np.ndar
     ≥ noff[u] unused), noff (U,) int64 and win (n,) int64, the window of the edges into layer i
     (win[0] unused).
     """
-    n = graph.q.shape[0]
+    n, nP = graph.q.shape[0], len(graph.dims)
     dims, wraps = _lattice(graph)
-    lo, hi = graph.window_lo, graph.window_hi
-    if len(graph.dims) == 1:
-        lo, hi = np.concatenate([np.zeros_like(lo), lo], axis=1), np.concatenate([np.zeros_like(hi), hi], axis=1)
-    keys = np.concatenate([lo, hi], axis=1)[1:]
+    keys = np.zeros((n - 1, 4), np.int64)  # (lo1, lo2, hi1, hi2) of the layers 1 … n − 1
+    keys[:, 2 - nP:2], keys[:, 4 - nP:] = graph.window_lo[1:], graph.window_hi[1:]
+    win = np.zeros(n, np.int64)
     if (keys == keys[:1]).all():  # one window for the whole course (also n = 1: no window)
-        uniq, inverse = keys[:1], np.zeros(n - 1, np.int64)
+        uniq = keys[:1]
     else:
         uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
-    lists = []
-    for key in uniq:
-        axes = [_axis_offsets(int(key[a]), int(key[2 + a]), int(dims[a]), bool(wraps[a])) for a in range(2)]
-        rank = {a: {d: r for r, d in enumerate(axes[a])} for a in range(2)}
-        lists.append(sorted(itertools.product(*axes),
-                            key=lambda o: (abs(o[0]) + abs(o[1]), rank[0][o[0]], rank[1][o[1]])))
+        win[1:] = np.ravel(inverse)
+    lattice = (int(dims[0]), int(dims[1])), (bool(wraps[0]), bool(wraps[1]))
+    lists = [_window(tuple(int(x) for x in key), *lattice) for key in uniq]
     W = max([len(x) for x in lists] + [1])
     off = np.zeros((max(len(lists), 1), W, 2), dtype=np.int64)
     for u, x in enumerate(lists):
-        off[u, :len(x)] = np.array(x, dtype=np.int64).reshape(len(x), 2)
+        off[u, :len(x)] = x
     noff = np.array([len(x) for x in lists] or [0], dtype=np.int64)
-    win = np.concatenate([[0], np.ravel(inverse)]).astype(np.int64)
     return off, noff, win
 
 
@@ -348,19 +356,27 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
 def _window_preds(off, nw, dims, wrap, pj, npj):
     """Predecessors of every lattice node k through the nw offsets off (W, 2) of a window, in
     window order, off-lattice ones left out: pj[k, :npj[k]] (M, ≥ W) uint32, 0 after them;
-    npj (M,) int64."""
+    npj (M,) int64. (Offset by offset, as ``_pred`` but with the wrap and range tests hoisted.)"""
     m1, m2 = dims[0], dims[1]
-    for k in range(m1 * m2):
-        k1, k2 = k // m2, k % m2
-        c = 0
-        for w in range(nw):
-            j = _pred(k1, k2, off[w, 0], off[w, 1], dims, wrap)
-            if j < 0:
-                continue
-            pj[k, c] = j
-            c += 1
-        npj[k] = c
-        pj[k, c:] = 0
+    pj[:] = 0
+    npj[:] = 0
+    for w in range(nw):
+        d1, d2 = off[w, 0], off[w, 1]
+        for k1 in range(m1):
+            j1 = k1 - d1
+            if not 0 <= j1 < m1:
+                if not wrap[0]:
+                    continue
+                j1 %= m1
+            for k2 in range(m2):
+                j2 = k2 - d2
+                if not 0 <= j2 < m2:
+                    if not wrap[1]:
+                        continue
+                    j2 %= m2
+                k = k1 * m2 + k2
+                pj[k, npj[k]] = j1 * m2 + j2
+                npj[k] += 1
 
 
 @njit(cache=True)
@@ -386,7 +402,8 @@ def _lattice_values(q, ok, L):
             k = todo[x]
             for b in range(B):
                 if ok[i, k, b]:
-                    lat[k] = q[i, k, b, J - L:]
+                    for c in range(L):
+                        lat[k, c] = q[i, k, b, J - L + c]
                     break
             else:
                 todo[kept] = k
@@ -468,6 +485,7 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
     table = -1  # the window whose predecessors pj (and times T, S) hold
     on = np.ones((2, B), np.bool_)  # every reached node of the layer holds the lattice values
     node = np.zeros(n, np.int64)
+    dt = np.zeros(max(n - 1, 0))
     for k in range(M):
         for b in range(B):
             if ok[0, k, b]:
@@ -475,7 +493,7 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
                 if not _on_lattice(q, 0, k, b, lat):
                     on[0, b] = False
     if not (dmin[0] == 0.0).any():
-        return node, -1, np.inf, 0, ok[0]
+        return node, -1, np.inf, 0, ok[0], dt
     for i in range(1, n):
         Dp, Dc = D[(i - 1) % 2], D[i % 2]
         dp, dc = dmin[(i - 1) % 2], dmin[i % 2]
@@ -496,15 +514,16 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
                 best, arg = np.inf, -1
                 if kon and onp[b]:
                     for w0 in range(0, W, SCAN):
-                        s = S[k, w0] if S[k, w0] > tmin else tmin
-                        if not dp[b] + s < best:
-                            break  # no remaining candidate is cheaper
-                        hit = False
-                        for w in range(w0, w0 + SCAN):
-                            t = T[k, w] if T[k, w] > tmin else tmin
-                            hit |= t + Dp[b, pj[k, w]] < best
-                        if not hit:
-                            continue
+                        if w0 > 0:  # (the first group: best is inf)
+                            s = S[k, w0] if S[k, w0] > tmin else tmin
+                            if not dp[b] + s < best:
+                                break  # no remaining candidate is cheaper
+                            hit = False
+                            for w in range(w0, w0 + SCAN):
+                                t = T[k, w] if T[k, w] > tmin else tmin
+                                hit |= t + Dp[b, pj[k, w]] < best
+                            if not hit:
+                                continue
                         for w in range(w0, w0 + SCAN):
                             j = pj[k, w]
                             t = T[k, w] if T[k, w] > tmin else tmin
@@ -555,7 +574,7 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
                     if not kon:
                         onc[b] = False
         if not (dc < np.inf).any():
-            return node, -1, np.inf, i, (Dp < np.inf).T.copy()
+            return node, -1, np.inf, i, (Dp < np.inf).T.copy(), dt
     Dl = D[(n - 1) % 2]
     bb, cost = -1, np.inf
     for b in range(B):
@@ -564,7 +583,15 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
                 bb, cost, node[n - 1] = b, Dl[b, k], k
     for i in range(n - 1, 0, -1):
         node[i - 1] = P[i, node[i], bb]
-    return node, bb, cost, -1, ok[0]
+        t = t_min[i]  # the edge time as path_times computes it
+        for c in range(J):
+            x = q[i, node[i], bb, c] - q[i - 1, node[i - 1], bb, c]
+            if angular[c]:
+                x -= TWO_PI * np.ceil((x - PI) * INV_TWO_PI)
+            a = abs(x) * inv_v[c]
+            t = a if a > t else t
+        dt[i - 1] = t
+    return node, bb, cost, -1, ok[0], dt
 
 
 @njit(cache=True)
@@ -1067,11 +1094,13 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
             node, b, total, dead, reached = _sparse_pair_dp(*args, _window_ids(off, noff, dims, wraps))
         else:
             lat = _lattice_values(graph.q, graph.ok, min(len(graph.dims), J))
-            node, b, total, dead, reached = _sparse_velocity_dp(*args[:6], *args[7:], lat)
+            node, b, total, dead, reached, dt = _sparse_velocity_dp(*args[:6], *args[7:], lat)
         if dead >= 0:
             return PlanResult(False, np.zeros(0, np.int64), -1, np.zeros(0), math.inf, dead,
                               binding_counts(graph, limits, dead, reached))
-        return PlanResult(True, node, int(b), path_times(graph, limits, node, int(b)), float(total))
+        if algorithm is Algorithm.EXACT:
+            dt = path_times(graph, limits, node, int(b))
+        return PlanResult(True, node, int(b), dt, float(total))
     if algorithm is Algorithm.EXACT and n >= 2:
         ptr, cost, dead = _pair_dp(*args)
         reached = graph.ok[0] if dead == 1 else (cost < np.inf).any(axis=1).T
