@@ -34,7 +34,9 @@ of a node by it and skips the groups of predecessors that this lower bound rules
 exact kernel also drops, before any test (17), the edges that no pair into their first node can
 pass (a per-node hull of the velocities, ``_velocity_hull``). Both kinds give the same results,
 ties included. Edge times multiply by 1/velocity and wrap angles as ``wrap_diff`` does, so
-``path_times`` repeats them bit for bit.
+``path_times`` repeats them bit for bit (the sparse velocity kernel returns the path's times
+itself, computed the same way). Python glue is kept small: each window's offset list is cached
+(``_window``), and window predecessor tables are built offset by offset.
 """
 
 import functools
@@ -470,8 +472,9 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
     first that makes it lose (its time only grows).
 
     Returns node (n,) int64 and branch of the optimum (ties: lowest branch, then node), its cost
-    s (inf if none), the dead layer (−1 if none) and reached (M, B) bool, the nodes of layer
-    dead − 1 that a path reaches (for dead ≥ 1).
+    s (inf if none), the dead layer (−1 if none), reached (M, B) bool, the nodes of layer
+    dead − 1 that a path reaches (for dead ≥ 1), and dt (n − 1,) s, the edge times of the path
+    as ``path_times`` gives them (zeros if none).
     """
     n, M, B, J = q.shape
     L = lat.shape[1]
