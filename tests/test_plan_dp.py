@@ -409,9 +409,9 @@ def _kernel_pair(g, lim, algorithm):
     import fpcell.plan.dp as dp
     saved = dp.SPARSE_BELOW
     try:
-        dp.SPARSE_BELOW = 2.0  # always the sparse kernel
+        dp.SPARSE_BELOW = dict.fromkeys(saved, 2.0)  # always the sparse kernel
         sparse = plan(g, lim, algorithm)
-        dp.SPARSE_BELOW = 0.0  # always the dense one
+        dp.SPARSE_BELOW = dict.fromkeys(saved, 0.0)  # always the dense one
         dense = plan(g, lim, algorithm)
     finally:
         dp.SPARSE_BELOW = saved

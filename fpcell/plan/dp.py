@@ -23,11 +23,12 @@ then axis by axis |d_a|, then d_a (negative first), d_a = k_a − j_a the offset
 inside the window (on a wrapping axis); the final node is the lowest branch, then the lowest
 lattice index (for ``exact`` then the first predecessor in window order).
 
-Kernels: serial numba (cache=True). Dense kernels (graphs with ≥ SPARSE_BELOW admissible): per
+Kernels: serial numba (cache=True), chosen by ``SPARSE_BELOW``. Dense kernels (``paper``, and
+``exact`` on graphs with half of their nodes admissible or more): per
 layer, the previous layer is copied into arrays padded by the largest window offset (wrapped
 copies on a wrapping axis, unreachable cost elsewhere) so that every window offset reads a
-contiguous row and the joint loops vectorise. Sparse kernels (real cells: 10–25 % admissible)
-visit admissible nodes and reached predecessors only; the sparse velocity kernel takes the
+contiguous row and the joint loops vectorise. Sparse kernels (``velocity`` always; ``exact`` on
+real cells: 10–25 % admissible) visit admissible nodes and reached predecessors only; the sparse velocity kernel takes the
 positioner's share of the edge times from a table per window and, where the positioner values
 lie on the lattice (checked as nodes are visited, else every joint is computed), bounds the scan
 of a node by it and skips the groups of predecessors that this lower bound rules out; the sparse
@@ -1074,7 +1075,9 @@ def binding_counts(graph: LayeredGraph, limits: MotionLimits, layer: int, reache
     return counts
 
 
-SPARSE_BELOW = 0.5  # admissible fraction under which the velocity and exact DPs visit admissible nodes only
+# admissible fraction under which a DP visits admissible nodes only: the velocity DP always (its
+# bounded scan is 2–8× faster than the dense kernel even at 80 % admissible), exact below half
+SPARSE_BELOW = {Algorithm.VELOCITY: 1.01, Algorithm.EXACT: 0.5}
 
 
 def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) -> PlanResult:
@@ -1091,7 +1094,7 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
     dims, wraps = _lattice(graph)
     args = (graph.q, graph.ok, graph.t_min, graph.t_max, 1.0 / limits.velocity, limits.max_step,
             limits.acceleration, limits.angular, dims, wraps, off, noff, win)
-    sparse = np.count_nonzero(graph.ok) < SPARSE_BELOW * graph.ok.size
+    sparse = np.count_nonzero(graph.ok) < SPARSE_BELOW.get(algorithm, 0.0) * graph.ok.size
     if sparse and (algorithm is Algorithm.VELOCITY or (algorithm is Algorithm.EXACT and n >= 2)):
         if algorithm is Algorithm.EXACT:
             node, b, total, dead, reached = _sparse_pair_dp(*args, _window_ids(off, noff, dims, wraps))
