@@ -6,7 +6,7 @@ plus a per-branch offset; per branch an unreachable band of ±35° that turns wi
 Sizes: (a) the seed's example, n = 100 × 1° (M = 360), 2-axis robot + positioner, one branch —
 all-to-all (as the seed) and a ±10-sample window; (b) n = 1000 × 1°, 8 branches, 6-axis robot +
 positioner, ±10 samples; (c) the velocity DP against the Dijkstra baseline on (a) and (b); the
-exact DP on (a) and on a coarse 1000 × 5° × 8-branch graph (±2 samples).
+exact DP on (a), (b) and a coarse 1000 × 5° × 8-branch graph (±2 samples).
 
 The turntable's 50 rad/s² is high on purpose: the finite-difference test (17) on a 1°–5° lattice
 with 10–20 ms segments sees every change of the sample rate as a large acceleration, so with a
@@ -106,7 +106,7 @@ def main():
     coarse4 = synthetic_graph(1000, 72, 8, 6, 2, 0.01, turns=4, seed=1)
     ra = report("(a) seed size, all-to-all (as the seed)", a_full, lim3, ["velocity", "paper", "exact", "dijkstra"], 3)
     rw = report("(a) seed size, window ±10", a_win, lim3, ["velocity", "paper", "exact", "dijkstra"])
-    rb = report("(b) 1000 × 1° × 8 branches, 6-axis robot, window ±10", b, lim7, ["velocity", "paper", "dijkstra"], 3)
+    rb = report("(b) 1000 × 1° × 8 branches, 6-axis robot, window ±10", b, lim7, ["velocity", "paper", "exact", "dijkstra"], 3)
     rc = report("coarse 1000 × 5° × 8 branches, window ±2, 2 turns", coarse, lim7, ["velocity", "paper", "exact"])
     report("coarse, 4 turns", coarse4, lim7, ["paper", "exact"])
     report("coarse, 2 turns, turntable 20 rad/s²", coarse, limits(6, 20.0), ["paper", "exact"])
