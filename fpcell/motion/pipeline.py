@@ -25,7 +25,7 @@ from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
 from fpcell.motion.config import SmoothConfig, smooth_config
 from fpcell.motion.profile import apply_profile, smooth_profile
 from fpcell.motion.spline import fit
-from fpcell.motion.timing import JointLimits, TimingResult, joint_limits, retime
+from fpcell.motion.timing import JointLimits, TimingResult, joint_limits, retime, slowed
 from fpcell.motion.verification import Verification, tcp_in_part, verify_course
 from fpcell.plan.config import plan_config
 
@@ -35,6 +35,7 @@ PLAN_KIND, PLAN_MAJOR = "plan", 1
 PLAN_FIELDS = ("T_part_task", "tcp_speed_max", "branch")
 REPAIR_ROUNDS = 6       # retimings that stretch too fast intervals or add knots to colliding ones
 STRETCH_MARGIN = 1e-3   # relative extra stretch of such an interval
+SLOW_MARGIN = 0.02      # relative extra slowing of a whole piece (the 1 ms samples fall elsewhere on the path)
 
 
 @dataclass(frozen=True)
@@ -135,11 +136,19 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
     limits = joint_limits(cell)
     path_tol, angle_tol = (cfg.path_tolerance, cfg.angle_tolerance) if on_path else (np.inf, np.inf)
     stretch = np.ones(len(caps))  # per interval: how much slower than its cap its chord is timed
+    world_or_none = world if cfg.collision else None
+    before_stretch = None  # (timing, its worst TCP speed ratio) of the round before the stretch
     for _ in range(REPAIR_ROUNDS):
         chords = np.linalg.norm(np.diff(frames[:, :3, 3], axis=0), axis=1)
         timing = retime_piece(q, t, chords, caps / stretch, limits, cfg)
-        check = verify_course(cell, fit(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
-                              world if cfg.collision else None)
+        check = verify_course(cell, fit(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps, world_or_none)
+        if before_stretch is not None and check.violations:
+            # the stretched retiming still fails (its intervals pull on each other): instead run the
+            # timing before the stretch uniformly slower — the same path, so only the speeds change
+            timing = slowed(before_stretch[0], before_stretch[1] * (1 + SLOW_MARGIN), cfg.time_weight)
+            check = verify_course(cell, fit(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
+                                  world_or_none)
+            break
         samples = check.samples
         interval = np.clip(np.searchsorted(timing.t, samples.t, side="right") - 1, 0, len(chords) - 1)
         if check.counts.get("TCP speed"):
@@ -147,6 +156,7 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
             worst = np.zeros(len(chords))
             np.maximum.at(worst, interval[1:], speed / caps[interval[1:]])
             stretch *= np.maximum(worst * (1 + STRETCH_MARGIN), 1.0)
+            before_stretch = (timing, float(worst.max()))
         elif check.counts.get("collision"):
             hit = np.unique(interval[check.collision_samples])
             mid_frames, mid_q, ok = _middle_knots(cell, gcfg, world, frames, q, branch, hit, on_path)

@@ -31,6 +31,7 @@ h_i ≥ min_interval_i. The trajectory is rest to rest.
    `TimingStatus.SCALED_FALLBACK`.
 """
 
+import dataclasses
 import enum
 from dataclasses import dataclass
 
@@ -338,6 +339,19 @@ def _optimise(h, q, limits, lo, k_T, k_J, basis, max_iterations, rtol):
             radius = step / 2
     model.state(c)
     return np.maximum(model.h, lo), iterations
+
+
+def slowed(result: TimingResult, factor: float, k_T: float) -> TimingResult:
+    """``result`` run ``factor`` ≥ 1 times slower: the same path, times × factor, peak ratios of
+    velocity, acceleration and jerk ÷ factor, factor², factor³, the objective's time term × factor
+    and its jerk term ÷ factor⁵ (k_T: its time weight)."""
+    t = result.t * factor
+    time_term = k_T * result.optimised_time
+    return dataclasses.replace(
+        result, t=t, spline=fit(t, result.spline.q), optimised_time=float(t[-1]),
+        objective=time_term * factor + (result.objective - time_term) / factor ** 5,
+        velocity_ratio=result.velocity_ratio / factor, acceleration_ratio=result.acceleration_ratio / factor ** 2,
+        jerk_ratio=result.jerk_ratio / factor ** 3)
 
 
 def _objective(h, q, k_T, k_J):

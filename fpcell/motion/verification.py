@@ -103,8 +103,10 @@ def verify_course(cell: Cell, spline: CubicSpline, frames: np.ndarray, period: f
     found: dict[str, list] = {}
 
     def flag(what: str, bad: np.ndarray, values: np.ndarray, limits: np.ndarray, names) -> None:
+        """Violations where bad (N, J); limits (J,) or per sample (N, J)."""
         rows, cols = np.nonzero(bad)
-        found[what] = [Violation(float(t[i]), what, names[j], float(values[i, j]), float(limits[j]))
+        limits = np.broadcast_to(limits, values.shape)
+        found[what] = [Violation(float(t[i]), what, names[j], float(values[i, j]), float(limits[i, j]))
                        for i, j in zip(rows, cols)]
 
     names = cell.joint_names
