@@ -203,3 +203,20 @@ def test_input_errors():
         retime(np.zeros((3, 1)), limits, np.ones(3))
     with pytest.raises(ValueError):
         JointLimits([1.0], [0.0], [1.0])
+
+
+@given(st.integers(0, 2**32 - 1), st.floats(1.0, 5.0))
+@settings(max_examples=20, deadline=None)
+def test_slowed_runs_the_same_path_slower(seed, factor):
+    from fpcell.motion.timing import _objective, peak_ratios, slowed
+    rng = np.random.default_rng(seed)
+    q = np.cumsum(rng.normal(0, 0.2, (12, 3)), axis=0)
+    limits = JointLimits(np.full(3, 1.0), np.full(3, 2.0), np.full(3, 10.0))
+    res = retime(q, limits, np.full(11, 0.1), k_T=1.0, k_J=0.01)
+    slow = slowed(res, factor, 1.0)
+    u = np.linspace(0, res.t[-1], 200)
+    assert np.allclose(slow.spline.evaluate(u * factor), res.spline.evaluate(u), atol=1e-9)  # the same path
+    assert np.allclose(slow.spline.evaluate(u * factor, 1) * factor, res.spline.evaluate(u, 1), atol=1e-9)
+    v, a, j = peak_ratios(slow.spline, limits)
+    assert np.isclose(v, slow.velocity_ratio) and np.isclose(a, slow.acceleration_ratio) and np.isclose(j, slow.jerk_ratio)
+    assert np.isclose(slow.objective, _objective(np.diff(slow.t), q, 1.0, 0.01), rtol=1e-6)
