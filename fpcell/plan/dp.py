@@ -177,20 +177,19 @@ def _row_times(Qc, b, base, m2, Pq, x1, s, t_min, inv_v, max_step, angular, out)
 
 
 @njit(cache=True)
+def _on_axis(j, m, wraps):
+    """Axis index j on an axis of m samples, wrapped if it ``wraps``; −1 off a non-wrapping one."""
+    if 0 <= j < m:
+        return j
+    return j % m if wraps else -1
+
+
+@njit(cache=True)
 def _pred(k1, k2, d1, d2, dims, wrap):
     """Predecessor lattice index of node (k1, k2) through offset (d1, d2), wrapped on the axes
     that wrap; −1 where it leaves the lattice on an axis that does not."""
-    m1, m2 = dims[0], dims[1]
-    j1, j2 = k1 - d1, k2 - d2
-    if not 0 <= j1 < m1:
-        if not wrap[0]:
-            return -1
-        j1 %= m1
-    if not 0 <= j2 < m2:
-        if not wrap[1]:
-            return -1
-        j2 %= m2
-    return j1 * m2 + j2
+    j1, j2 = _on_axis(k1 - d1, dims[0], wrap[0]), _on_axis(k2 - d2, dims[1], wrap[1])
+    return -1 if j1 < 0 or j2 < 0 else j1 * dims[1] + j2
 
 
 @njit(cache=True)
@@ -359,24 +358,20 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
 def _window_preds(off, nw, dims, wrap, pj, npj):
     """Predecessors of every lattice node k through the nw offsets off (W, 2) of a window, in
     window order, off-lattice ones left out: pj[k, :npj[k]] (M, ≥ W) uint32, 0 after them;
-    npj (M,) int64. (Offset by offset, as ``_pred`` but with the wrap and range tests hoisted.)"""
+    npj (M,) int64. (Offset by offset, as ``_pred`` but with the first axis hoisted.)"""
     m1, m2 = dims[0], dims[1]
     pj[:] = 0
     npj[:] = 0
     for w in range(nw):
         d1, d2 = off[w, 0], off[w, 1]
         for k1 in range(m1):
-            j1 = k1 - d1
-            if not 0 <= j1 < m1:
-                if not wrap[0]:
-                    continue
-                j1 %= m1
+            j1 = _on_axis(k1 - d1, m1, wrap[0])
+            if j1 < 0:
+                continue
             for k2 in range(m2):
-                j2 = k2 - d2
-                if not 0 <= j2 < m2:
-                    if not wrap[1]:
-                        continue
-                    j2 %= m2
+                j2 = _on_axis(k2 - d2, m2, wrap[1])
+                if j2 < 0:
+                    continue
                 k = k1 * m2 + k2
                 pj[k, npj[k]] = j1 * m2 + j2
                 npj[k] += 1
