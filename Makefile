@@ -6,20 +6,36 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
+LOCK   := requirements.lock
+# pip takes every version from the lock; fpcell itself builds with the venv's locked setuptools
+PIP_INSTALL := $(PY) -m pip install --quiet --constraint $(LOCK)
 BUILD  := build
 DEMO_CELL := kr210-liner
 CELLS  := $(notdir $(patsubst %/cell.yaml,%,$(wildcard cells/*/cell.yaml)))
 
-.PHONY: install demo test bench cells clean
+.PHONY: install lock check-lock demo test bench cells clean
 .SECONDARY:  # keep every intermediate artefact (path, graph) for inspection and reruns
 
 install: $(STAMP)
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(LOCK)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,plot]'
+	$(PIP_INSTALL) pip setuptools wheel
+	$(PIP_INSTALL) --no-build-isolation -e '.[test,plot]'
+	$(PY) scripts/warm_cache.py
 	touch $@
+
+# pyproject.toml's ranges resolved afresh in a new venv, every extra included → requirements.lock
+lock:
+	rm -rf $(BUILD)/lock-venv
+	$(PYTHON) -m venv $(BUILD)/lock-venv
+	$(BUILD)/lock-venv/bin/python -m pip install --quiet --upgrade pip setuptools wheel
+	$(BUILD)/lock-venv/bin/python -m pip install --quiet '.[test,plot,bench,step]'
+	$(BUILD)/lock-venv/bin/python scripts/lock.py
+	rm -rf $(BUILD)/lock-venv
+
+check-lock: $(STAMP)
+	$(PY) -m pytest tests/test_lock.py
 
 # the courses each reference cell plans in `make demo` / `make cells`: the demo lays the whole
 # helix+45 ply of the liner (27 courses joined by transits; lazy collision checking in the graph)
@@ -36,11 +52,13 @@ demo: $(STAMP) $(BUILD)/$(DEMO_CELL)/post.txt
 	@for f in path.npz graph.npz plan.mcap traj.mcap; do $(BIN)/fp-info $(BUILD)/$(DEMO_CELL)/$$f | head -n 12; done
 	@cat $(BUILD)/$(DEMO_CELL)/post.txt
 
+# the suite on both cores (pytest-xdist), each test file in one worker (module fixtures run once)
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 bench: $(STAMP)
-	$(PY) -m pip install --quiet -e '.[bench]'
+	$(PIP_INSTALL) --no-build-isolation -e '.[bench]'
 	@for s in scripts/bench_*.py; do echo "== $$s"; $(PY) $$s || exit 1; done
 
 cells: $(foreach c,$(CELLS),$(BUILD)/$(c)/$(if $(DIALECT_$(c)),post.txt,traj.mcap))

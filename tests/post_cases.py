@@ -1,5 +1,6 @@
 """Shared by the fp-post tests and scripts/update_post_golden.py: the golden cases and how to run them."""
 
+import re
 from pathlib import Path
 
 from click.testing import CliRunner
@@ -12,6 +13,21 @@ from fpcell.post.synthetic import synthetic_trajectory
 GOLDEN = Path(__file__).parent / "golden" / "post"
 CELLS = ("kr210-liner", "irb6700-mold")
 CASES = tuple((cell, dialect, mode) for cell in CELLS for dialect in ("krl", "rapid") for mode in ("joint", "cartesian"))
+
+
+_TRAJECTORY_DIGEST = re.compile(r"(trajectory sha256:)[0-9a-f]{64}")
+
+
+def files_of(out: Path) -> dict[str, str]:
+    """A program folder's files: name -> text."""
+    return {p.name: p.read_bytes().decode("ascii") for p in sorted(out.iterdir())}
+
+
+def without_trajectory_digest(files: dict[str, str]) -> dict[str, str]:
+    """`files` with the input trajectory's digest blanked: the synthetic traj.mcap's zstd chunks
+    are the compressor's bytes, so that digest follows the zstandard release, not the program
+    (tests/test_post.py checks the digest itself against the input file)."""
+    return {name: _TRAJECTORY_DIGEST.sub(r"\1" + "-" * 64, text) for name, text in files.items()}
 
 
 def write_input(cell: str, path: Path, **kwargs) -> Path:

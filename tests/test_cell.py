@@ -1,7 +1,9 @@
 """Cell loading: the reference cells load and check out; bad cell files fail on one line that
 names the file and the key."""
 
+import re
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -96,9 +98,31 @@ def test_bad_cell_one_line_error(tmp_path, edit, message):
     assert message in text and "\n" not in text, text
 
 
-def test_unknown_cell_lists_reference_cells():
-    with pytest.raises(ConfigError, match="reference cells: .*kr210-liner"):
+def test_unknown_cell_lists_where_it_looked(tmp_path, monkeypatch):
+    monkeypatch.delenv("FPCELL_CELLS", raising=False)
+    with pytest.raises(ConfigError, match=r"FPCELL_CELLS: not set; reference cells in .*: .*kr210-liner"):
         resolve_cell_dir("no-such-cell")
+    monkeypatch.setenv("FPCELL_CELLS", str(tmp_path / "missing"))
+    with pytest.raises(ConfigError, match=r"FPCELL_CELLS=.*missing: no such folder; reference cells in"):
+        resolve_cell_dir("no-such-cell")
+
+
+def test_cells_folder_from_the_environment(tmp_path, monkeypatch):
+    for name in ("my-2r", "planar-2r"):
+        shutil.copytree(CELLS_DIR / "planar-2r", tmp_path / name)
+    monkeypatch.setenv("FPCELL_CELLS", str(tmp_path))
+    cell = load_cell("my-2r")
+    assert cell.directory == tmp_path / "my-2r" and cell.reference == str(tmp_path / "my-2r")
+    assert resolve_cell_dir("planar-2r") == tmp_path / "planar-2r"  # searched before the reference cells
+    assert resolve_cell_dir("kr210-liner") == CELLS_DIR / "kr210-liner"
+    listed = f"FPCELL_CELLS={tmp_path}: my-2r, planar-2r; reference cells in"
+    with pytest.raises(ConfigError, match=re.escape(listed)):
+        resolve_cell_dir("no-such-cell")
+
+
+def test_checkout_cells_folder_holds_the_reference_cells():
+    cell = load_cell(Path(__file__).resolve().parents[1] / "cells" / "planar-2r")  # a link to fpcell/cells
+    assert cell.reference == "planar-2r"
 
 
 def test_link_shapes_follow_the_chain():

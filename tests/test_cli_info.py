@@ -71,3 +71,11 @@ def test_bad_artefacts_exit_4(tmp_path, content, code):
 def test_missing_file_exit_2(tmp_path):
     r = run(str(tmp_path / "none.npz"))
     assert r.exit_code == 2 and "no such file" in r.output
+
+
+def test_cell_by_name_from_the_cells_folder(tmp_path, monkeypatch):
+    shutil.copytree(CELLS_DIR / "planar-2r", tmp_path / "mine")
+    monkeypatch.setenv("FPCELL_CELLS", str(tmp_path))
+    r = run("mine", "--json")
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.output)["directory"] == str(tmp_path / "mine")

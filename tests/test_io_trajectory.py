@@ -9,6 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from mcap.reader import make_reader
+from mcap.records import Attachment, Channel, DataEnd, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
 from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2.writer import Writer
 
@@ -22,6 +26,7 @@ from fpcell.io import (
     write_npz,
     write_trajectory,
 )
+from fpcell.io.envelope import producer
 from fpcell.io.npz import pack_npz
 from fpcell.io.ros2_msgs import JOINT_STATE_MSGDEF, JOINT_TRAJECTORY, JOINT_TRAJECTORY_MSGDEF
 
@@ -280,7 +285,8 @@ def test_standard_readers_see_ros2_messages(tmp_path):
 
 
 def reference_mcap(art: TrajectoryArtefact, frame_id: str = "", states: int | None = None) -> bytes:
-    """The file as mcap_ros2's Writer writes it message by message (the first `states` JointStates)."""
+    """The file as mcap_ros2's Writer writes it message by message (the first `states` JointStates),
+    its header naming fpcell (see ``with_fpcell_library``)."""
     stamps = [round(v * 1e9) for v in art.knots.t]
     metadata = {
         "fpcell.envelope": {"envelope": trajectory_mcap.dump_envelope(art.envelope)},
@@ -320,6 +326,29 @@ def reference_mcap(art: TrajectoryArtefact, frame_id: str = "", states: int | No
         state = {"header": {"stamp": time(stamp), "frame_id": frame_id}, "name": list(NAMES),
                  "position": row(s.q, i), "velocity": row(s.qd, i), "effort": []}
         writer.write_message("/fpcell/joint_states", schema, state, log_time=stamp, publish_time=stamp, sequence=i)
+    writer.finish()
+    return with_fpcell_library(out.getvalue())
+
+
+def with_fpcell_library(data: bytes) -> bytes:
+    """An MCAP file written again record by record by the mcap library's Writer (mcap_ros2's
+    Writer is one over it, with the same settings), its header's library field fpcell's."""
+    out = io.BytesIO()
+    writer = McapWriter(out, chunk_size=trajectory_mcap._CHUNK_SIZE, compression=CompressionType.ZSTD)
+    writer.start(profile="ros2", library=producer())
+    for record in StreamReader(io.BytesIO(data)).records:
+        if isinstance(record, DataEnd):
+            break
+        if isinstance(record, Metadata):
+            writer.add_metadata(record.name, record.metadata)
+        elif isinstance(record, Attachment):
+            writer.add_attachment(record.log_time, record.create_time, record.name, record.media_type, record.data)
+        elif isinstance(record, Schema):
+            assert writer.register_schema(record.name, record.encoding, record.data) == record.id
+        elif isinstance(record, Channel):
+            assert writer.register_channel(record.topic, record.message_encoding, record.schema_id, record.metadata) == record.id
+        elif isinstance(record, Message):
+            writer.add_message(record.channel_id, record.log_time, record.data, record.publish_time, record.sequence)
     writer.finish()
     return out.getvalue()
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from dependency_strings import dependency_strings
 from fpcell.cell.collision import CollisionWorld
 from fpcell.cell.model import load_cell
 from fpcell.cli.graph import main as fp_graph
@@ -70,6 +71,7 @@ def test_whole_ply_smoothed_and_posted(ply):
     post = json.loads(r.stdout)
     assert post["cycle_time_s"] >= report["total_time_s"]
     assert (ply / "krl").is_dir()
+    assert dependency_strings([ply]) == []  # path, graph, plan, traj and program: fpcell's bytes only
 
 
 def test_without_transits_post_refuses_the_jump(ply, tmp_path):

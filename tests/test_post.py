@@ -1,6 +1,7 @@
 """fp-post: golden programs, round trip through the readers, confdata and Status/Turn on all
 eight branches, identifier and line rules, splitting, and refusals that leave OUTDIR untouched."""
 
+import hashlib
 import json
 import math
 from dataclasses import replace
@@ -18,17 +19,13 @@ from fpcell.post.rapid_reader import read_rapid
 from fpcell.post.synthetic import WAYPOINTS_DEG, synthetic_trajectory
 from fpcell.post.text import IDENTIFIER_LIMIT, LINE_LIMIT, external_slots
 from fpcell.post.units import from_controller, to_controller
-from post_cases import CASES, CELLS, GOLDEN, run_post, write_input
+from post_cases import CASES, CELLS, GOLDEN, files_of, run_post, without_trajectory_digest, write_input
 
 
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory):
     d = tmp_path_factory.mktemp("post")
     return {cell: write_input(cell, d / f"{cell}.mcap") for cell in CELLS}
-
-
-def files_of(out: Path) -> dict[str, str]:
-    return {p.name: p.read_bytes().decode("ascii") for p in sorted(out.iterdir())}
 
 
 @pytest.mark.parametrize("cell,dialect,mode", CASES)
@@ -39,7 +36,11 @@ def test_golden_and_round_trip(inputs, tmp_path, cell, dialect, mode):
     report = json.loads(r.output)
     files = files_of(out)
     golden = files_of(GOLDEN / cell / f"{dialect}-{mode}")
-    assert files == golden, "program differs from the golden one (scripts/update_post_golden.py after review)"
+    assert without_trajectory_digest(files) == without_trajectory_digest(golden), \
+        "program differs from the golden one (scripts/update_post_golden.py after review)"
+    digest = hashlib.sha256(inputs[cell].read_bytes()).hexdigest()
+    main = files["fpcell.src" if dialect == "krl" else "fpcell.mod"]
+    assert f"trajectory sha256:{digest}" in main, "the program's header must carry its trajectory's digest"
     assert report["motions"] == 140 and report["lines"] == sum(t.count("\n") for t in files.values())
     assert math.isclose(report["cycle_time_s"], 14.0 + 2 * (0.2 + 0.1))  # motion time + signal waits
     # read back independently of the gate: the controller values are the input's at the program times
@@ -156,11 +157,11 @@ def test_changed_cell_and_bad_config_are_refused(inputs, tmp_path):
     r = run_post(traj, tmp_path / "out", "krl", "joint")
     assert r.exit_code == 4 and "changed" in r.output
     r = run_post(inputs["kr210-liner"], tmp_path / "out", "krl", "joint", "--set", "post.signals.feed.krl=0")
-    assert r.exit_code == 3 and "post.signals.feed.krl" in r.output
+    assert r.exit_code == 2 and "post.signals.feed.krl" in r.output
     r = run_post(inputs["kr210-liner"], tmp_path / "out", "krl", "joint", "--set", "post.program_name=a_name_far_too_long")
-    assert r.exit_code == 3 and "post.program_name" in r.output
+    assert r.exit_code == 2 and "post.program_name" in r.output
     r = run_post(inputs["kr210-liner"], tmp_path / "out", "krl", "joint", "--set", "post.min_segment_s=0.5")
-    assert r.exit_code == 3 and "min_segment_s" in r.output
+    assert r.exit_code == 2 and "min_segment_s" in r.output
     assert not (tmp_path / "out").exists()
 
 
@@ -173,3 +174,10 @@ def test_courses_without_a_transit_between_them_are_refused(tmp_path):
     r = run_post(traj, tmp_path / "out", "krl", "joint")
     assert r.exit_code == 4 and "not joined by a transit" in r.output
     assert not (tmp_path / "out").exists()
+
+
+def test_output_dash_is_refused(inputs, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = run_post(inputs["kr210-liner"], "-", "krl", "joint")
+    assert r.exit_code == 2 and r.output.count("\n") == 1 and "a program is a folder" in r.output
+    assert not list(tmp_path.iterdir())

@@ -148,5 +148,5 @@ def test_fp_smooth_bad_input(planar_plan, tmp_path):
     r = invoke(fp_smooth, d / "graph.npz", "-o", tmp_path / "x.mcap")
     assert r.exit_code == 4 and "graph.npz" in r.output
     r = invoke(fp_smooth, d / "plan.mcap", "-o", tmp_path / "x.mcap", "--set", "smooth.positioner_profile.method=cubic")
-    assert r.exit_code == 3 and "smooth.positioner_profile.method" in r.output
+    assert r.exit_code == 2 and "smooth.positioner_profile.method" in r.output
     assert not (tmp_path / "x.mcap").exists()

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fpcell.core.fields import Fields
+from fpcell.core.fields import Fields, SourceMap
 
 METHODS = ("plane", "offset", "geodesic", "helix", "hoop")
 # method → its own keys (on top of name, method, angle_deg, rosette, boundary_m)
@@ -88,7 +88,7 @@ class PathConfig:
     plies: tuple[PlyConfig, ...]
 
 
-def path_config(section: dict, source: str = "config") -> PathConfig:
+def path_config(section: dict, source: str | SourceMap = "config") -> PathConfig:
     """Check the effective ``path`` section (already merged over the defaults) and convert to SI."""
     f = Fields(section, source, "path")
     region = f.sub("region")

@@ -14,6 +14,7 @@ from fpcell.cam.mesh import load_part_mesh
 from fpcell.cam.surface import Surface, SurfaceCurve
 from fpcell.core.digest import digest_file, digest_json
 from fpcell.core.errors import ConfigError, InfeasibleError
+from fpcell.core.fields import SourceMap, source_of
 from fpcell.io import Envelope
 
 
@@ -50,12 +51,12 @@ def revolution_deviation(rev, ply: PlyConfig, width: float, frames: np.ndarray) 
     return np.where((zc >= rev.cylinder[0]) & (zc <= rev.cylinder[1]), dev, 0.0)
 
 
-def build_path(mesh_file: str | Path, scale: float, section: dict, source: str,
+def build_path(mesh_file: str | Path, scale: float, section: dict, source: str | SourceMap,
                cell_digest: str | None = None) -> tuple[PathArtefact, list[str]]:
     """The path artefact of a part and the warnings raised on the way.
 
-    ``section`` is the effective ``path`` config (plain data); ``source`` names where it came
-    from in error messages. ConfigError for bad input, InfeasibleError when a course steers
+    ``section`` is the effective ``path`` config (plain data); ``source`` names where it (or
+    each of its keys) came from in error messages. ConfigError for bad input, InfeasibleError when a course steers
     tighter than allowed and ``steering_check`` is ``error``.
     """
     cfg = path_config(section, source)
@@ -63,8 +64,8 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str,
     warnings = list(part.warnings)
     surface = Surface.from_mesh(part.mesh, cfg.region_normal, cfg.region_angles)
     if surface.n_faces == 0:
-        raise ConfigError(f"{source}: path.region: selects no face of {mesh_file}; widen the angles "
-                          "or change the normal")
+        raise ConfigError(f"{source_of(source, 'path.region')}: path.region: selects no face of {mesh_file}; "
+                          "widen the angles or change the normal")
     centre = surface.mesh.bounds.mean(axis=0)
     frames_all, curv_all, course_ids, course_ply, closed_all = [], [], [], [], []
     ply_summaries, course_summaries = [], []
@@ -73,9 +74,9 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str,
             ply = dataclasses.replace(ply, rosette=dataclasses.replace(ply.rosette, origin=centre))
         curves = [c for c in generate_courses(surface, ply, cfg) if c.length >= max(cfg.min_length, 1e-9)]
         if not curves:
-            raise ConfigError(f"{source}: path.plies[{ply.name}]: no course on the part (the {ply.method} "
-                              "courses miss the lay-up region or are all shorter than min_course_length_mm); "
-                              "check the rosette, angle and path.region")
+            raise ConfigError(f"{source_of(source, 'path.plies')}: path.plies[{ply.name}]: no course on the part "
+                              f"(the {ply.method} courses miss the lay-up region or are all shorter than "
+                              "min_course_length_mm); check the rosette, angle and path.region")
         ply_frames = []
         if ply.method in ("helix", "hoop"):
             from fpcell.cam.revolution import revolution
@@ -97,7 +98,8 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str,
                 msg = (f"course {cid} steers at radius {radius * 1e3:.0f} mm at s = {curv.s[i]:.3f} m "
                        f"(point {i}), tighter than min_steering_radius_mm {cfg.min_steering_radius * 1e3:.0f}")
                 if cfg.steering_check == "error":
-                    raise InfeasibleError(f"{source}: {msg}; change the ply or set path.steering_check=warn")
+                    raise InfeasibleError(f"{source_of(source, 'path.plies')}: {msg}; change the ply or set "
+                                          "path.steering_check=warn")
                 warnings.append(msg)
             frames_all.append(frames)
             curv_all.append(curv)

@@ -4,6 +4,7 @@ controller — loaded and validated from ``cells/<name>/cell.yaml`` (docs/cell-f
 All values inside are SI (m, rad, rad/s, rad/s², rad/s³); poses are (4, 4) ``T_a_b`` arrays.
 """
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,7 +17,8 @@ from fpcell.core.fields import Fields
 from fpcell.config.loader import read_yaml
 
 SCHEMA = "fpcell.cell/1"
-CELLS_DIR = Path(__file__).resolve().parents[2] / "cells"
+CELLS_DIR = Path(__file__).resolve().parents[1] / "cells"  # the reference cells (package data)
+CELLS_ENV = "FPCELL_CELLS"  # a folder of the user's own cells, searched by name first
 KUKA_AXES = tuple(f"E{i}" for i in range(1, 7))
 ABB_AXES = tuple(f"eax_{c}" for c in "abcdef")
 
@@ -137,7 +139,8 @@ class Cell:
 
     @property
     def reference(self) -> str:
-        """How artefacts name this cell: a reference cell's name, else its directory path."""
+        """How artefacts name this cell: a reference cell's name, else its directory path (also for
+        a cell found in ``$FPCELL_CELLS``, so later stages find it without that variable)."""
         if self.directory.resolve().parent == CELLS_DIR:
             return self.directory.name
         return str(self.directory)
@@ -159,19 +162,40 @@ def artefact_cell(input_file: str, envelope, rerun: str) -> "Cell":
 
 
 def resolve_cell_dir(name_or_path: str | Path) -> Path:
-    """A cell directory from a path (directory or its cell.yaml) or a reference cell name."""
+    """A cell directory from a path (directory or its cell.yaml) or a cell name (see ``named_cell``)."""
     p = Path(name_or_path)
     if p.is_file() and p.name == "cell.yaml":
         return p.parent
     if (p / "cell.yaml").is_file():
         return p
-    if (CELLS_DIR / str(name_or_path) / "cell.yaml").is_file():
-        return CELLS_DIR / str(name_or_path)
+    named = named_cell(str(name_or_path))
+    if named is not None:
+        return named
     if p.is_dir():
-        raise ConfigError(f"{p}: no cell.yaml in this directory; give a cell directory or a reference cell name")
-    known = ", ".join(sorted(d.name for d in CELLS_DIR.iterdir() if (d / "cell.yaml").is_file())) \
-        if CELLS_DIR.is_dir() else "none"
-    raise ConfigError(f"{name_or_path}: no such cell directory or reference cell (reference cells: {known})")
+        raise ConfigError(f"{p}: no cell.yaml in this directory; give a cell directory or a cell name")
+    raise ConfigError(f"{name_or_path}: no such cell directory or cell name (looked in {_search_report()})")
+
+
+def named_cell(name: str) -> Path | None:
+    """The directory of the cell called ``name`` in ``$FPCELL_CELLS``, else among the reference cells."""
+    user = os.environ.get(CELLS_ENV)
+    for folder in ([Path(user)] if user else []) + [CELLS_DIR]:
+        if (folder / name / "cell.yaml").is_file():
+            return folder / name
+    return None
+
+
+def _search_report() -> str:
+    """Where ``named_cell`` looks and which cells it finds there, for an error message."""
+    user = os.environ.get(CELLS_ENV)
+    head = f"{CELLS_ENV}={user}: {_cell_names(Path(user))}" if user else f"{CELLS_ENV}: not set"
+    return f"{head}; reference cells in {CELLS_DIR}: {_cell_names(CELLS_DIR)}"
+
+
+def _cell_names(folder: Path) -> str:
+    if not folder.is_dir():
+        return "no such folder"
+    return ", ".join(sorted(d.name for d in folder.iterdir() if (d / "cell.yaml").is_file())) or "none"
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,12 @@
-"""What every fp-* command shares: options, error handling with exit codes, output helpers.
+"""What every fp-* command shares: options (--config, --set, --dump-config, --version), error
+handling with exit codes, output helpers.
 
 Exit codes (documented in the README): 0 ok, 1 internal error, 2 usage, 3 bad config or cell,
 4 bad or mismatched artefact, 5 infeasible task. A user error prints one line on stderr and
 never a traceback; an internal error prints one line too, and the traceback with ``-v``.
 """
 
+import copy
 import functools
 import json
 import sys
@@ -28,12 +30,73 @@ def jobs_option(what: str) -> Callable:
                         help=f"Worker processes {what} (same result for any value).")
 
 
+OUTPUT_PARAMS = ("output", "outdir", "dialect")  # what --dump-config does without: it writes nothing
+
+
+class StageCommand(click.Command):
+    """A stage command: with ``--dump-config`` (print the config and exit) the options naming
+    what to write (OUTPUT_PARAMS) are not required."""
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        ctx.meta["dump_config"] = "--dump-config" in args
+        return super().parse_args(ctx, args)
+
+    def get_params(self, ctx: click.Context) -> list[click.Parameter]:
+        params = super().get_params(ctx)
+        if not ctx.meta.get("dump_config"):
+            return params
+        return [_optional(p) if p.name in OUTPUT_PARAMS else p for p in params]
+
+
+def _optional(param: click.Parameter) -> click.Parameter:
+    param = copy.copy(param)
+    param.required = False
+    return param
+
+
 def config_options(f: Callable) -> Callable:
+    """``--config FILE``, ``--set SECTION.KEY=VALUE`` and ``--dump-config``; the layers are
+    defaults < the cell's process.yaml < --config < --set, key by key."""
+    f = click.option("--dump-config", "dump_config", is_flag=True,
+                     help="Print the merged config of this stage as YAML, with the source of every key, and exit.")(f)
     f = click.option("--set", "overrides", multiple=True, metavar="SECTION.KEY=VALUE",
                      help="Override one config key (repeatable).")(f)
     f = click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
-                     help="YAML config with one section per stage (defaults: configs/default.yaml).")(f)
+                     help="YAML config with one section per stage, over the defaults (configs/default.yaml) "
+                          "and the cell's process.yaml.")(f)
     return f
+
+
+def echo_config(sections: tuple[str, ...], config_file: str | None, cell, overrides: tuple[str, ...]) -> None:
+    """``--dump-config``: print the merged sections a stage uses, each key with its source."""
+    from fpcell.config import dump_config, stage_section
+
+    click.echo(dump_config({s: stage_section(s, config_file, cell, overrides) for s in sections}), nl=False)
+
+
+def version_option(prog: str) -> Callable:
+    """``--version``: the package version and the schema version of every artefact kind."""
+
+    def show(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
+        if value and not ctx.resilient_parsing:
+            click.echo(version_text(prog))
+            ctx.exit()
+
+    return click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=show,
+                        help="Print the version and the artefact schema versions, and exit.")
+
+
+def version_text(prog: str) -> str:
+    """E.g. ``fp-plan 0.1.0 (artefacts: path 1.0, graph 1.1, plan 1.0, traj 1.0; cell files fpcell.cell/1)``."""
+    from fpcell import __version__
+    from fpcell.cam import artefact as path
+    from fpcell.cell.model import SCHEMA as CELL_SCHEMA
+    from fpcell.graph import artefact as graph
+    from fpcell.motion import pipeline as traj
+    from fpcell.plan import pipeline as plan
+
+    kinds = ", ".join(f"{m.KIND} {m.SCHEMA[0]}.{m.SCHEMA[1]}" for m in (path, graph, plan, traj))
+    return f"{prog} {__version__} (artefacts: {kinds}; cell files {CELL_SCHEMA})"
 
 
 def common_options(f: Callable) -> Callable:

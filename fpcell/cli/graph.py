@@ -2,14 +2,14 @@
 
 import click
 
-from fpcell.cli.common import (common_options, config_options, echo_json, jobs_option, output_option, progress,
-                               reports_errors)
+from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, jobs_option,
+                               output_option, progress, reports_errors, version_option)
 from fpcell.core.errors import InfeasibleError, UsageError
 
 MAX_LISTED = 20
 
 
-@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(cls=StageCommand, context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("path_file", metavar="PATH.npz")
 @output_option
 @click.option("--cell", "cell_name", required=True, metavar="CELL", help="Cell directory or reference cell name.")
@@ -19,23 +19,26 @@ MAX_LISTED = 20
               help="Draw the status map (task index × positioner angle, one panel per branch).")
 @config_options
 @common_options
+@version_option("fp-graph")
 @reports_errors("fp-graph")
-def main(path_file, output, cell_name, allow_infeasible, jobs, plot_file, config_file, overrides, as_json, verbose, quiet):
+def main(path_file, output, cell_name, allow_infeasible, jobs, plot_file, config_file, overrides, dump_config, as_json,
+         verbose, quiet):
     """Sample the positioner, solve every IK branch, and classify every node of PATH.npz as OK,
     NO_IK, JOINT_LIMIT, SINGULAR, COLLISION or UNCHECKED; write OUTPUT (graph.npz)."""
     from fpcell.cam.artefact import read_path_digested
     from fpcell.cell.model import load_cell
-    from fpcell.config import load_stage_config
+    from fpcell.config import stage_section
     from fpcell.graph.artefact import write_graph
     from fpcell.graph.pipeline import build_graph
 
     if output == "-" and as_json:
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
     cell = load_cell(cell_name)
+    if dump_config:
+        return echo_config(("graph",), config_file, cell, overrides)
     path, path_digest = read_path_digested(path_file)
-    section = load_stage_config("graph", config_file, cell.process_file, overrides)
-    source = str(config_file or cell.process_file or "configs/default.yaml")
-    art, infeasible, timing = build_graph(path, path_digest, cell, section, source,
+    section, sources = stage_section("graph", config_file, cell, overrides)
+    art, infeasible, timing = build_graph(path, path_digest, cell, section, sources,
                                           progress=lambda msg: progress(f"fp-graph: {msg}", quiet), jobs=jobs)
     summary = art.envelope.summary
     report = {"output": output, "infeasible": [vars(p) for p in infeasible], "seconds": round(timing["total_s"], 3),

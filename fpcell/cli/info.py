@@ -4,7 +4,7 @@ from pathlib import Path
 
 import click
 
-from fpcell.cli.common import common_options, echo_json, reports_errors
+from fpcell.cli.common import common_options, echo_json, reports_errors, version_option
 from fpcell.core.errors import EXIT_CONFIG, ConfigError
 
 
@@ -12,8 +12,8 @@ def _is_cell(target: str) -> bool:
     p = Path(target)
     if p.name == "cell.yaml" or (p.is_dir() and (p / "cell.yaml").is_file()):
         return True
-    from fpcell.cell.model import CELLS_DIR
-    return not p.exists() and (CELLS_DIR / target / "cell.yaml").is_file()
+    from fpcell.cell.model import named_cell
+    return not p.exists() and named_cell(target) is not None
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
@@ -22,6 +22,7 @@ def _is_cell(target: str) -> bool:
               help="For a cell: also run its self-checks (kinematics vs URDF, IK round trip, part mesh); "
                    "exit 3 if one fails.")
 @common_options
+@version_option("fp-info")
 @reports_errors("fp-info")
 def main(target: str, check: bool, as_json: bool, verbose: int, quiet: int) -> None:
     """Summarise TARGET: an artefact (.npz, .mcap), a cell directory, its cell.yaml, or a

@@ -2,12 +2,12 @@
 
 import click
 
-from fpcell.cli.common import (common_options, config_options, echo_json, output_option, progress,
-                               reports_errors, warn)
+from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, output_option,
+                               progress, reports_errors, version_option, warn)
 from fpcell.core.errors import UsageError
 
 
-@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(cls=StageCommand, context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("part", required=False)
 @output_option
 @click.option("--cell", "cell_name", default=None, metavar="CELL",
@@ -19,15 +19,16 @@ from fpcell.core.errors import UsageError
               help="Draw the courses on the part (needs the plot extra: pip install 'fpcell[plot]').")
 @config_options
 @common_options
+@version_option("fp-path")
 @reports_errors("fp-path")
-def main(part, output, cell_name, units, plot_file, config_file, overrides, as_json, verbose, quiet):
+def main(part, output, cell_name, units, plot_file, config_file, overrides, dump_config, as_json, verbose, quiet):
     """Generate the courses of every ply on PART (STL, OBJ, PLY, OFF, GLB; STEP with the step
     extra) and write their task frames to OUTPUT (path.npz)."""
     from pathlib import Path
 
     from fpcell.cam.artefact import write_path
     from fpcell.cam.pipeline import build_path
-    from fpcell.config import load_stage_config
+    from fpcell.config import stage_section
 
     if output == "-" and as_json:
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
@@ -35,15 +36,15 @@ def main(part, output, cell_name, units, plot_file, config_file, overrides, as_j
     if cell_name is not None:
         from fpcell.cell.model import load_cell
         cell = load_cell(cell_name)
+    if dump_config:
+        return echo_config(("path",), config_file, cell, overrides)
     if part is None and cell is None:
         raise UsageError("give PART (a mesh file) or --cell CELL to take the cell's part")
     mesh_file = Path(part) if part is not None else cell.part.mesh_file
     scale = {"m": 1.0, "mm": 1e-3}[units] if units else (cell.part.scale if cell is not None else 1.0)
-    process = cell.process_file if cell is not None else None
-    section = load_stage_config("path", config_file, process, overrides)
-    source = str(config_file or process or "configs/default.yaml")
+    section, sources = stage_section("path", config_file, cell, overrides)
     progress(f"fp-path: generating courses on {mesh_file}", quiet)
-    art, warnings = build_path(mesh_file, scale, section, source, cell.digest if cell else None)
+    art, warnings = build_path(mesh_file, scale, section, sources, cell.digest if cell else None)
     for w in warnings:
         warn("fp-path", w, quiet)
     write_path(output, art)

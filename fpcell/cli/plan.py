@@ -2,12 +2,12 @@
 
 import click
 
-from fpcell.cli.common import (common_options, config_options, echo_json, jobs_option, output_option, progress,
-                               reports_errors)
+from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, jobs_option,
+                               output_option, progress, reports_errors, version_option)
 from fpcell.core.errors import InfeasibleError, UsageError
 
 
-@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(cls=StageCommand, context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("graph_file", metavar="GRAPH.npz")
 @output_option
 @click.option("--plot", "plot_file", default=None, metavar="FILE.png",
@@ -16,8 +16,9 @@ from fpcell.core.errors import InfeasibleError, UsageError
 @jobs_option("planning the courses")
 @config_options
 @common_options
+@version_option("fp-plan")
 @reports_errors("fp-plan")
-def main(graph_file, output, plot_file, jobs, config_file, overrides, as_json, verbose, quiet):
+def main(graph_file, output, plot_file, jobs, config_file, overrides, dump_config, as_json, verbose, quiet):
     """Plan every course of GRAPH.npz (stage I on its grid, stage II bands, lazy collision
     loop) and write the trajectory to OUTPUT (plan.mcap)."""
     from fpcell.cell.model import artefact_cell
@@ -30,9 +31,11 @@ def main(graph_file, output, plot_file, jobs, config_file, overrides, as_json, v
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
     graph, graph_digest = read_graph_digested(graph_file)
     cell = artefact_cell(graph_file, graph.envelope, "fp-graph")
-    section, source = stage_section("plan", config_file, cell, overrides)
-    transit_section, _ = stage_section("transit", config_file, cell, overrides)
-    art, reports, run = build_plan(graph, graph_digest, cell, section, transit_section, source,
+    if dump_config:
+        return echo_config(("plan", "transit"), config_file, cell, overrides)
+    section, sources = stage_section("plan", config_file, cell, overrides)
+    transit_section, transit_sources = stage_section("transit", config_file, cell, overrides)
+    art, reports, run = build_plan(graph, graph_digest, cell, section, transit_section, sources, transit_sources,
                                    progress=lambda msg: progress(f"fp-plan: {msg}", quiet), jobs=jobs)
     report = {"output": output, "wall_s": round(run["wall_s"], 3),
               "infeasible": [vars(r) for r in reports], **(art.envelope.summary if art else {})}

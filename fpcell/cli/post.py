@@ -2,10 +2,11 @@
 
 import click
 
-from fpcell.cli.common import common_options, config_options, echo_json, reports_errors
+from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, reports_errors,
+                               version_option)
 
 
-@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(cls=StageCommand, context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("traj_file", metavar="TRAJ.mcap")
 @click.option("--dialect", type=click.Choice(["rapid", "krl"]), required=True, help="Controller language.")
 @click.option("-o", "--output", "outdir", required=True, metavar="OUTDIR",
@@ -14,13 +15,16 @@ from fpcell.cli.common import common_options, config_options, echo_json, reports
               help="Joint targets (default, post.mode) or Cartesian targets on the positioner.")
 @config_options
 @common_options
+@version_option("fp-post")
 @reports_errors("fp-post")
-def main(traj_file, dialect, outdir, mode, config_file, overrides, as_json, verbose, quiet):
+def main(traj_file, dialect, outdir, mode, config_file, overrides, dump_config, as_json, verbose, quiet):
     """Write the program for TRAJ.mcap (fp-smooth's output) into OUTDIR, read it back and check
     it against the trajectory (joints, limits, velocities, times, configurations, signals)."""
     from fpcell.post.config import Dialect, Mode
-    from fpcell.post.pipeline import post
+    from fpcell.post.pipeline import post, read_input
 
+    if dump_config:
+        return echo_config(("post",), config_file, read_input(traj_file)[2], overrides)
     report = post(traj_file, Dialect(dialect), outdir, Mode(mode) if mode else None, config_file, overrides)
     if as_json:
         echo_json(report)

@@ -2,12 +2,12 @@
 
 import click
 
-from fpcell.cli.common import (common_options, config_options, echo_json, jobs_option, output_option, progress,
-                               reports_errors, warn)
+from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, jobs_option,
+                               output_option, progress, reports_errors, version_option, warn)
 from fpcell.core.errors import ArtefactError, InfeasibleError, UsageError
 
 
-@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.command(cls=StageCommand, context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("plan_file", metavar="PLAN.mcap")
 @output_option
 @click.option("--plot", "plot_file", default=None, metavar="FILE.png",
@@ -17,8 +17,10 @@ from fpcell.core.errors import ArtefactError, InfeasibleError, UsageError
 @jobs_option("handling the courses and transits")
 @config_options
 @common_options
+@version_option("fp-smooth")
 @reports_errors("fp-smooth")
-def main(plan_file, output, plot_file, allow_violations, jobs, config_file, overrides, as_json, verbose, quiet):
+def main(plan_file, output, plot_file, allow_violations, jobs, config_file, overrides, dump_config, as_json, verbose,
+         quiet):
     """Smooth the positioner profile of every course of PLAN.mcap, retime it (seed 001 time-jerk
     optimal cubic splines), verify it on dense samples and write the trajectory to OUTPUT (traj.mcap)."""
     from fpcell.cell.model import artefact_cell
@@ -33,8 +35,10 @@ def main(plan_file, output, plot_file, allow_violations, jobs, config_file, over
     if missing:
         raise ArtefactError(f"{plan_file}: the plan lacks {', '.join(missing)} (written by an older fp-plan); re-run fp-plan")
     cell = artefact_cell(plan_file, plan.envelope, "fp-graph and fp-plan")
-    section, source = stage_section("smooth", config_file, cell, overrides)
-    art, results, run = build_trajectory(plan, plan_digest, cell, section, source,
+    if dump_config:
+        return echo_config(("smooth",), config_file, cell, overrides)
+    section, sources = stage_section("smooth", config_file, cell, overrides)
+    art, results, run = build_trajectory(plan, plan_digest, cell, section, sources,
                                          progress=lambda msg: progress(f"fp-smooth: {msg}", quiet), jobs=jobs)
     summary = art.envelope.summary
     report = {"output": output, "wall_s": round(run["wall_s"], 3), **summary}

@@ -1,9 +1,10 @@
-"""Load one stage's config section: defaults ← cell process file ← ``--config`` file ← ``--set``.
+"""Load one stage's config section: defaults < the cell's process.yaml < ``--config`` file < ``--set``.
 
-The defaults live in ``configs/default.yaml`` (shipped inside the package as
-``fpcell/config/default.yaml``). Every key a user gives must exist in the defaults, with a value
-of the same type; a mistake is reported as ``<file>: <section.key>: <problem>``. Lists are taken
-whole (a stage's typed config checks their items).
+Each layer replaces only the keys it gives (mappings merge key by key, lists are taken whole;
+a stage's typed config checks their items). The defaults live in ``configs/default.yaml``
+(shipped inside the package as ``fpcell/config/default.yaml``). Every key a layer gives must
+exist in the defaults, with a value of the same type; a mistake is reported as
+``<layer>: <section.key>: <problem>``, a ConfigError for a file and a UsageError for ``--set``.
 """
 
 from pathlib import Path
@@ -11,9 +12,11 @@ from typing import Any
 
 import yaml
 
-from fpcell.core.errors import ConfigError
+from fpcell.config.sources import Sources
+from fpcell.core.errors import ConfigError, FpcellError, UsageError
 
 DEFAULTS_PATH = Path(__file__).with_name("default.yaml")
+DEFAULTS_NAME = "configs/default.yaml"  # how messages name the shipped defaults
 
 
 def read_yaml(path: str | Path) -> dict:
@@ -40,7 +43,7 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     """Split ``section.key=value`` into (["section", "key"], value parsed as a YAML scalar)."""
     key, sep, text = item.partition("=")
     if not sep or not key.strip() or "." not in key:
-        raise ConfigError(f"--set {item}: expected section.key=value, e.g. --set graph.step_deg=2")
+        raise UsageError(f"--set {item}: expected section.key=value, e.g. --set graph.step_deg=2")
     try:
         value = yaml.safe_load(text) if text.strip() else ""
     except yaml.YAMLError:
@@ -53,67 +56,95 @@ def _type_name(value: Any) -> str:
             list: "a list", dict: "a mapping"}.get(type(value), type(value).__name__)
 
 
-def _merge(base: Any, given: Any, where: str, source: str) -> Any:
-    """Return ``given`` checked against ``base`` (same keys and types), merged into a copy."""
+def yaml_line(value: Any) -> str:
+    """A value as one line of YAML."""
+    text = yaml.safe_dump(value, default_flow_style=True, width=float("inf"), allow_unicode=True, sort_keys=False)
+    return text.removesuffix("\n...\n").strip()
+
+
+def _merge(base: Any, given: Any, where: str, layer: str, error: type[FpcellError], keys: list[str]) -> Any:
+    """Return ``given`` checked against ``base`` (same keys and types), merged into a copy;
+    append to ``keys`` the dotted keys it replaces (scalars and whole lists)."""
     if isinstance(base, dict):
+        known = ", ".join(sorted(base)) or "none"
         if not isinstance(given, dict):
-            raise ConfigError(f"{source}: {where}: expected a mapping, got {_type_name(given)}")
+            raise error(f"{layer}: {where}: expected a mapping (keys: {known}), got {_type_name(given)}")
         out = dict(base)
         for key, value in given.items():
             if key not in base:
-                known = ", ".join(sorted(base)) or "none"
-                raise ConfigError(f"{source}: {where}.{key}: unknown key (known keys: {known})")
-            out[key] = _merge(base[key], value, f"{where}.{key}", source)
+                raise error(f"{layer}: {where}.{key}: unknown key (known keys: {known})")
+            out[key] = _merge(base[key], value, f"{where}.{key}", layer, error, keys)
         return out
+    keys.append(where)
     if base is None:
         return given
     numeric = (int, float)
     if isinstance(base, bool) != isinstance(given, bool) or not (
         (isinstance(base, numeric) and isinstance(given, numeric)) or isinstance(given, type(base))
     ):
-        raise ConfigError(f"{source}: {where}: expected {_type_name(base)}, got {given!r}")
+        raise error(f"{layer}: {where}: expected {_type_name(base)} (e.g. {yaml_line(base)}), got {given!r}")
     return float(given) if isinstance(base, float) and not isinstance(given, bool) else given
 
 
-def load_stage_config(
+def _shown(path: str | Path) -> str:
+    """A file as messages name it: relative to the working directory when inside it."""
+    try:
+        return str(Path(path).absolute().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+def load_stage_section(
     section: str,
     config_file: str | Path | None = None,
     cell_process_file: str | Path | None = None,
     overrides: tuple[str, ...] | list[str] = (),
     defaults_file: str | Path = DEFAULTS_PATH,
-) -> dict:
-    """Effective config of one stage section as plain data.
+) -> tuple[dict, Sources]:
+    """Effective config of one stage section as plain data, and the layer of each of its keys.
 
-    The cell's process file applies only when no ``config_file`` is given (it is the cell's
-    default process configuration).
+    Every ``--set`` item is checked against the defaults, also those of other sections.
     """
     defaults = read_yaml(defaults_file)
     if section not in defaults:
         raise ConfigError(f"{defaults_file}: no section '{section}' (internal: defaults incomplete)")
     effective = defaults[section]
-    layers = [config_file] if config_file is not None else [cell_process_file]
-    for layer in layers:
-        if layer is None:
-            continue
-        data = read_yaml(layer)
-        if section in data:
-            effective = _merge(effective, data[section], section, str(layer))
+    sources = Sources(DEFAULTS_NAME if Path(defaults_file) == DEFAULTS_PATH else str(defaults_file))
+
+    def apply(given: Any, layer: str, error: type[FpcellError]) -> None:
+        nonlocal effective
+        keys: list[str] = []
+        effective = _merge(effective, given, section, layer, error, keys)
+        sources.add(layer, keys)
+
+    for file in (cell_process_file, config_file):
+        if file is not None:
+            data = read_yaml(file)
+            if section in data:
+                apply(data[section], _shown(file), ConfigError)
     for item in overrides:
         keys, value = parse_override(item)
         if keys[0] not in defaults:
             known = ", ".join(sorted(defaults))
-            raise ConfigError(f"--set {item}: unknown section '{keys[0]}' (known sections: {known})")
-        if keys[0] != section:
-            continue
+            raise UsageError(f"--set {item}: unknown section '{keys[0]}' (known sections: {known})")
         patch: Any = value
         for key in reversed(keys[1:]):
             patch = {key: patch}
-        effective = _merge(effective, patch, section, f"--set {item}")
-    return effective
+        if keys[0] == section:
+            apply(patch, f"--set {item}", UsageError)
+        else:
+            _merge(defaults[keys[0]], patch, keys[0], f"--set {item}", UsageError, [])
+    return effective, sources
 
 
-def stage_section(stage: str, config_file, cell, overrides=()) -> tuple[dict, str]:
-    """A stage's effective section for a cell (defaults ← the cell's process file ← ``config_file``
-    ← ``overrides``) and the name of the file its values come from, for error messages."""
-    section = load_stage_config(stage, config_file, cell.process_file, overrides)
-    return section, str(config_file or cell.process_file or "configs/default.yaml")
+def load_stage_config(section: str, config_file: str | Path | None = None,
+                      cell_process_file: str | Path | None = None, overrides: tuple[str, ...] | list[str] = (),
+                      defaults_file: str | Path = DEFAULTS_PATH) -> dict:
+    """Effective config of one stage section as plain data (``load_stage_section`` without the sources)."""
+    return load_stage_section(section, config_file, cell_process_file, overrides, defaults_file)[0]
+
+
+def stage_section(stage: str, config_file, cell, overrides=()) -> tuple[dict, Sources]:
+    """A stage's effective section for a cell (or None) and the layer of each of its keys:
+    defaults < the cell's process.yaml < ``config_file`` < ``overrides``."""
+    return load_stage_section(stage, config_file, cell.process_file if cell is not None else None, overrides)

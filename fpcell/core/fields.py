@@ -1,24 +1,37 @@
 """Read a YAML mapping field by field with messages like ``file:key.path: expected …, got …``.
 
 Used for cell files and the typed sections of stage configs. Units are in key names
-(``_deg``, ``_m``, ``_mm``, ``_deg_s``…); the reader converts to SI where it is asked to.
+(``_deg``, ``_m``, ``_mm``, ``_deg_s``…); the reader converts to SI where it is asked to. The
+source is one file, or for a merged config section a ``SourceMap`` naming the layer of each key
+(``--set plan.algorithm=fast: plan.algorithm: …``).
 """
 
 import math
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
-from fpcell.core.errors import ConfigError
+from fpcell.core.errors import ConfigError, UsageError
 from fpcell.core import se3
 
 _MISSING = object()
 
 
+class SourceMap(Protocol):
+    """Where each key of a merged config section comes from (fpcell.config.Sources)."""
+
+    def source_of(self, key: str) -> str: ...
+
+
+def source_of(source: str | SourceMap, key: str) -> str:
+    """The file or layer to name for ``key`` (a dotted path like ``plan.refine[0].step_deg``)."""
+    return source if isinstance(source, str) else source.source_of(key)
+
+
 class Fields:
     """A mapping being read; ``done()`` fails on keys that nobody asked for."""
 
-    def __init__(self, data: Any, source: str, where: str = ""):
+    def __init__(self, data: Any, source: str | SourceMap, where: str = ""):
         self.source, self.where = source, where
         if not isinstance(data, dict):
             self.fail(f"expected a mapping, got {describe(data)}")
@@ -30,7 +43,10 @@ class Fields:
 
     def fail(self, message: str, key: str = "") -> None:
         where = self.path(key)
-        raise ConfigError(f"{self.source}:{where}: {message}" if where else f"{self.source}: {message}")
+        source = source_of(self.source, where)
+        sep = ": " if " " in source else ":"  # "--set a.b=1: a.b: …", "file.yaml:a.b: …"
+        error = UsageError if source.startswith("--set ") else ConfigError  # the command line's mistake: exit 2
+        raise error(f"{source}{sep}{where}: {message}" if where else f"{source}: {message}")
 
     def has(self, key: str) -> bool:
         return key in self.data

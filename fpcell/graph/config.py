@@ -5,7 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpcell.cell.model import Cell
-from fpcell.core.fields import Fields
+from fpcell.core.fields import Fields, SourceMap
 
 
 @dataclass(frozen=True)
@@ -33,7 +33,7 @@ class GraphConfig:
         return tuple(len(a) for a in self.axis_samples)
 
 
-def graph_config(section: dict, cell: Cell, source: str) -> GraphConfig:
+def graph_config(section: dict, cell: Cell, source: str | SourceMap) -> GraphConfig:
     """Check the effective ``graph`` section against the cell's positioner."""
     f = Fields(section, source, "graph")
     axes = f.items("positioner")

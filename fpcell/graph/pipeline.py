@@ -12,6 +12,7 @@ from fpcell.cam.frames import reversed_course
 from fpcell.cell.model import Cell
 from fpcell.core.digest import digest_json
 from fpcell.core.errors import ConfigError
+from fpcell.core.fields import SourceMap, source_of
 from fpcell.graph.artefact import KIND, SCHEMA, CourseGraph, GraphArtefact
 from fpcell.graph.build import Nodes, evaluate
 from fpcell.graph.config import GraphConfig, graph_config
@@ -30,7 +31,7 @@ class Infeasible:
     reason: str
 
 
-def select_courses(path: PathArtefact, patterns: tuple[str, ...], source: str) -> list[int]:
+def select_courses(path: PathArtefact, patterns: tuple[str, ...], source: str | SourceMap) -> list[int]:
     """Indices of the path's courses matching any pattern (all if none); error if one matches nothing."""
     ids = [str(c) for c in path.course_id]
     if not patterns:
@@ -39,8 +40,8 @@ def select_courses(path: PathArtefact, patterns: tuple[str, ...], source: str) -
     for pat in patterns:
         hits = [i for i, cid in enumerate(ids) if fnmatch.fnmatchcase(cid, pat)]
         if not hits:
-            raise ConfigError(f"{source}: graph.courses: '{pat}' matches no course of the path "
-                              f"(courses: {', '.join(ids[:6])}{', …' if len(ids) > 6 else ''})")
+            raise ConfigError(f"{source_of(source, 'graph.courses')}: graph.courses: '{pat}' matches no course of the "
+                              f"path (courses: {', '.join(ids[:6])}{', …' if len(ids) > 6 else ''})")
         chosen.update(hits)
     return sorted(chosen)
 
@@ -61,7 +62,7 @@ def _evaluate_chunk(frames: np.ndarray) -> Nodes:
     return _stored(evaluate(cell, cfg, frames, grid, world))
 
 
-def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict, source: str,
+def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict, source: str | SourceMap,
                 world=None, progress=None, timings: dict | None = None,
                 jobs: int = 1) -> tuple[GraphArtefact, list[Infeasible], dict]:
     """Evaluate every node of the selected courses (with ``graph.directions: both`` each also

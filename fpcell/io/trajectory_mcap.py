@@ -17,7 +17,9 @@ Layout of a file:
 
 Times must be >= 0 s. Joint values are float64 in the messages and round-trip exactly.
 The file is deterministic: times come from t, attachments carry zero timestamps, chunking and
-compression are fixed, so the same artefact gives the same bytes with the same libraries.
+compression are fixed, and every record is fpcell's own encoding (the header's library field
+names fpcell, not a dependency), so the same artefact gives the same bytes with the locked
+``zstandard`` (its compressor makes the chunk bytes).
 """
 
 import io
@@ -38,13 +40,11 @@ from mcap.stream_reader import get_chunk_data_stream
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import MCAP0_MAGIC
 from mcap_ros2.decoder import DecoderFactory
-from mcap_ros2.writer import _library_identifier as ros2_library_identifier
-from mcap_ros2._dynamic import serialize_dynamic
 
 from fpcell.core.digest import canonical_json, digest_bytes, digest_json
 from fpcell.core.errors import ArtefactError
 from fpcell.io.atomic import display_name, read_input_bytes, write_bytes_atomic
-from fpcell.io.envelope import dump_envelope, load_envelope
+from fpcell.io.envelope import dump_envelope, load_envelope, producer
 from fpcell.io.npz import pack_npz, unpack_npz
 from fpcell.io.ros2_msgs import JOINT_STATE, JOINT_STATE_MSGDEF, JOINT_TRAJECTORY, JOINT_TRAJECTORY_MSGDEF
 from fpcell.io.trajectory import JointSeries, TrajectoryArtefact
@@ -113,20 +113,8 @@ def _encode(art: TrajectoryArtefact) -> bytes:
     writer.add_attachment(ARRAYS_ATTACHMENT, arrays_npz)
     writer.add_attachment(POINT_DATA_ATTACHMENT, point_data_npz)
 
-    points = [
-        {
-            "positions": knots.q[i].tolist(),
-            "velocities": _row(knots.qd, i),
-            "accelerations": _row(knots.qdd, i),
-            "effort": [],
-            "time_from_start": _time(stamp),
-        }
-        for i, stamp in enumerate(knot_stamps)
-    ]
-    trajectory = {"header": {"stamp": _time(0), "frame_id": ""}, "joint_names": names, "points": points}
-    encode = serialize_dynamic(JOINT_TRAJECTORY, JOINT_TRAJECTORY_MSGDEF)[JOINT_TRAJECTORY]
     channel = writer.add_channel(TRAJECTORY_TOPIC, writer.add_schema(JOINT_TRAJECTORY, JOINT_TRAJECTORY_MSGDEF))
-    writer.add_message(channel, knot_stamps[0], encode(trajectory))
+    writer.add_message(channel, knot_stamps[0], _joint_trajectory_cdr(names, knots, knot_stamps))
 
     channel = writer.add_channel(JOINT_STATES_TOPIC, writer.add_schema(JOINT_STATE, JOINT_STATE_MSGDEF))
     dtype, template, _ = _joint_state_layout(names, states.qd is not None, channel)
@@ -145,7 +133,8 @@ def _encode(art: TrajectoryArtefact) -> bytes:
 
 class _McapWriter:
     """MCAP bytes laid out as ``mcap_ros2.writer.Writer`` lays them out (ros2 profile, zstd
-    chunks of `chunk_size`, CRCs, message indexes, full summary), with messages in bulk."""
+    chunks of `chunk_size`, CRCs, message indexes, full summary), with messages in bulk; the
+    header's library field names fpcell and its version, so no dependency's version is in the bytes."""
 
     def __init__(self, chunk_size: int):
         self._chunk_size = chunk_size
@@ -158,7 +147,7 @@ class _McapWriter:
         self._times: list[int] = []  # first and last log time of every chunk
         self._new_chunk()
         self._write(MCAP0_MAGIC)
-        self._write(_record(Header(profile="ros2", library=ros2_library_identifier())))
+        self._write(_record(Header(profile="ros2", library=producer())))
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         offset = self._write(_record(Metadata(name=name, metadata=data)))
@@ -299,32 +288,73 @@ def _joint_state_layout(names: list[str], velocity: bool, channel_id: int):
     position and, with `velocity`, velocity), the record's bytes with those fields zero
     (uint8 array) and the slice of the joint names in it.
     """
-    cdr = bytearray(_CDR_LE)
-
-    def put(data: bytes, align: int) -> int:
-        cdr.extend(bytes(-(len(cdr) - len(_CDR_LE)) % align))  # alignment counts from after the header
-        cdr.extend(data)
-        return _MESSAGE_HEAD.size + len(cdr) - len(data)
-
+    cdr = _Cdr()
+    put = cdr.put
     J = len(names)
     stamp = put(bytes(8), 4)
-    put(struct.pack("<I", 1) + b"\0", 4)  # frame_id ""
-    names_start = put(struct.pack("<I", J), 4)
-    for joint in names:
-        encoded = joint.encode() + b"\0"
-        put(struct.pack("<I", len(encoded)) + encoded, 4)
-    names_slice = slice(names_start, _MESSAGE_HEAD.size + len(cdr))
+    cdr.string("")  # frame_id
+    names_start = cdr.strings(names)
+    names_slice = slice(names_start, _MESSAGE_HEAD.size + len(cdr.data))
     put(struct.pack("<I", J), 4)
     fields = [("sec", "<i4", stamp), ("nanosec", "<u4", stamp + 4), ("position", ("<f8", (J,)), put(bytes(8 * J), 8))]
     put(struct.pack("<I", J if velocity else 0), 4)
     if velocity:
         fields.append(("velocity", ("<f8", (J,)), put(bytes(8 * J), 8)))
     put(struct.pack("<I", 0), 4)  # effort
-    head = _MESSAGE_HEAD.pack(Opcode.MESSAGE, 22 + len(cdr), channel_id, 0, 0, 0)
+    head = _MESSAGE_HEAD.pack(Opcode.MESSAGE, 22 + len(cdr.data), channel_id, 0, 0, 0)
     fields = [("sequence", "<u4", 11), ("log_time", "<u8", 15), ("publish_time", "<u8", 23)] + fields
     labels, formats, offsets = zip(*fields)
-    dtype = np.dtype({"names": labels, "formats": formats, "offsets": offsets, "itemsize": len(head) + len(cdr)})
-    return dtype, np.frombuffer(head + cdr, np.uint8), names_slice
+    dtype = np.dtype({"names": labels, "formats": formats, "offsets": offsets, "itemsize": len(head) + len(cdr.data)})
+    return dtype, np.frombuffer(head + bytes(cdr.data), np.uint8), names_slice
+
+
+def _joint_trajectory_cdr(names: list[str], knots: JointSeries, stamps: list[int]) -> bytes:
+    """The CDR of one JointTrajectory message: header stamp 0 and frame_id "", `names`, and a
+    point per knot (positions; velocities and accelerations if given, else empty; no effort;
+    time_from_start = `stamps` in ns)."""
+    cdr = _Cdr()
+    cdr.put(bytes(8), 4)  # header stamp: sec, nanosec
+    cdr.string("")
+    cdr.strings(names)
+    cdr.put(struct.pack("<I", len(stamps)), 4)
+    for i, stamp in enumerate(stamps):
+        for values in (knots.q, knots.qd, knots.qdd, None):
+            cdr.float64s(() if values is None else values[i])
+        cdr.put(struct.pack("<iI", *divmod(stamp, _NS)), 4)
+    return bytes(cdr.data)
+
+
+class _Cdr:
+    """Plain little-endian CDR as ROS 2 writes it: the encapsulation header, then each value
+    aligned to its size, counted from after the header."""
+
+    def __init__(self):
+        self.data = bytearray(_CDR_LE)
+
+    def put(self, data: bytes, align: int) -> int:
+        """Append `data` aligned to `align` bytes; the offset of `data` in the message record
+        (the MCAP Message head included)."""
+        self.data.extend(bytes(-(len(self.data) - len(_CDR_LE)) % align))
+        self.data.extend(data)
+        return _MESSAGE_HEAD.size + len(self.data) - len(data)
+
+    def string(self, text: str) -> None:
+        encoded = text.encode() + b"\0"
+        self.put(struct.pack("<I", len(encoded)) + encoded, 4)
+
+    def strings(self, texts: list[str]) -> int:
+        """A string sequence; the record offset of its length field."""
+        start = self.put(struct.pack("<I", len(texts)), 4)
+        for text in texts:
+            self.string(text)
+        return start
+
+    def float64s(self, values) -> None:
+        """A float64 sequence (no alignment padding when empty, as ROS 2 writes it)."""
+        values = np.asarray(values, "<f8")
+        self.put(struct.pack("<I", len(values)), 4)
+        if len(values):
+            self.put(values.tobytes(), 8)
 
 
 def _decode(data: bytes, kind: str, major: int, name: str) -> TrajectoryArtefact:
@@ -528,14 +558,6 @@ def _check_stamps(stamps: np.ndarray, t: np.ndarray, what: str, name: str) -> No
 def _stamps(t: np.ndarray) -> np.ndarray:
     """Times t (n,) s as whole nanoseconds (the resolution of ROS and MCAP times), int64."""
     return np.rint(t * _NS).astype(np.int64)
-
-
-def _time(ns: int) -> dict:
-    return {"sec": ns // _NS, "nanosec": ns % _NS}
-
-
-def _row(values: np.ndarray | None, i: int) -> list[float]:
-    return [] if values is None else values[i].tolist()
 
 
 def _bad(name: str, reason: str) -> ArtefactError:

@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpcell.core.fields import Fields
+from fpcell.core.fields import Fields, SourceMap
 
 PROFILE_METHODS = ("spline", "poly5", "none")
 
@@ -23,7 +23,7 @@ class SmoothConfig:
     collision: bool
 
 
-def smooth_config(section: dict, source: str) -> SmoothConfig:
+def smooth_config(section: dict, source: str | SourceMap) -> SmoothConfig:
     f = Fields(section, source, "smooth")
     profile, timing, verify = f.sub("positioner_profile"), f.sub("timing"), f.sub("verify")
     cfg = SmoothConfig(

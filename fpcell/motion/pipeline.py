@@ -18,6 +18,7 @@ from scipy.spatial.transform import Rotation
 from fpcell.cell.model import Cell
 from fpcell.core import se3
 from fpcell.core.digest import digest_json
+from fpcell.core.fields import SourceMap
 from fpcell.graph.build import T_TASK_TCP
 from fpcell.graph.config import graph_config
 from fpcell.graph.status import Status
@@ -32,6 +33,7 @@ from fpcell.plan.config import plan_config
 KIND = "traj"
 SCHEMA = (1, 0)
 PLAN_KIND, PLAN_MAJOR = "plan", 1
+PLAN_SOURCE = "plan artefact config"  # how errors name the plan and graph sections recorded in the plan
 PLAN_FIELDS = ("T_part_task", "tcp_speed_max", "branch")
 REPAIR_ROUNDS = 6       # retimings that stretch too fast intervals or add knots to colliding ones
 STRETCH_MARGIN = 1e-3   # relative extra stretch of such an interval
@@ -206,15 +208,15 @@ def _smooth_one(k: int) -> PieceResult:
     return smooth_piece(cell, cfg, gcfg, world, plan, cut[k], labels[k])
 
 
-def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, section: dict, source: str,
+def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, section: dict, source: str | SourceMap,
                      world=None, progress=None, jobs: int = 1) -> tuple[TrajectoryArtefact, list[PieceResult], dict]:
     """Smooth, retime and verify every piece of a plan. Returns the trajectory artefact (pieces
     joined at rest; courses without a transit between them ``plan.course_gap_s`` apart), the
     per-piece results and the run's figures (wall time is kept out of the artefact). ``jobs`` > 1
     handles the pieces in forked worker processes (each piece alone, so the same result)."""
     cfg = smooth_config(section, source)
-    pcfg = plan_config(plan.envelope.config["plan"], source)
-    gcfg = graph_config(plan.envelope.config["graph"], cell, source)
+    pcfg = plan_config(plan.envelope.config["plan"], PLAN_SOURCE)
+    gcfg = graph_config(plan.envelope.config["graph"], cell, PLAN_SOURCE)
     if world is None and cfg.collision:
         from fpcell.cell.collision import CollisionWorld
         world = CollisionWorld(cell)

@@ -24,24 +24,35 @@ POSITION_ATOL = 1e-9      # rad: a position violates when outside [lower − a, 
 SPEED_RTOL = 1e-3         # the lay-down speed is a finite difference over one sample period
 MAX_LISTED = 20           # violations listed per course (all are counted)
 QUANTITIES = ("position", "velocity", "acceleration", "jerk")
+PER_S = ("", "/s", "/s²", "/s³")  # unit suffix of each quantity
+TCP_UNITS = {"path": (1e3, "mm"), "angle": (np.degrees(1.0), "deg"), "TCP speed": (1e3, "mm/s")}
 
 
 @dataclass(frozen=True)
 class Violation:
     """One failed check at time ``t`` (s, course time): ``what`` is a quantity of QUANTITIES,
     ``path``, ``angle``, ``TCP speed`` or ``collision``; ``joint`` names the joint (or the
-    colliding pair); ``value`` and ``limit`` in SI units (rad, m, m/s …)."""
+    colliding pair; ``linear``: a prismatic joint); ``value`` and ``limit`` in SI units (rad,
+    m, m/s …). ``describe`` gives them in the units of the config and cell keys (mm, deg,
+    deg/s … ; mm, mm/s … for a prismatic joint)."""
 
     t: float
     what: str
     joint: str
     value: float
     limit: float
+    linear: bool = False
 
     def describe(self) -> str:
         if self.what == "collision":
             return f"t = {self.t:.3f} s: collision {self.joint}"
-        return f"t = {self.t:.3f} s: {self.joint} {self.what} {self.value:.6g} beyond {self.limit:.6g}"
+        if self.what in QUANTITIES:
+            scale, unit = (1e3, "mm") if self.linear else (np.degrees(1.0), "deg")
+            unit += PER_S[QUANTITIES.index(self.what)]
+        else:
+            scale, unit = TCP_UNITS[self.what]
+        return (f"t = {self.t:.3f} s: {self.joint} {self.what} {self.value * scale:.6g} {unit} "
+                f"beyond {self.limit * scale:.6g} {unit}")
 
 
 @dataclass(frozen=True)
@@ -106,10 +117,11 @@ def verify_course(cell: Cell, spline: CubicSpline, frames: np.ndarray, period: f
         """Violations where bad (N, J); limits (J,) or per sample (N, J)."""
         rows, cols = np.nonzero(bad)
         limits = np.broadcast_to(limits, values.shape)
-        found[what] = [Violation(float(t[i]), what, names[j], float(values[i, j]), float(limits[i, j]))
+        found[what] = [Violation(float(t[i]), what, names[j], float(values[i, j]), float(limits[i, j]), linear[j])
                        for i, j in zip(rows, cols)]
 
     names = cell.joint_names
+    linear = [kind == "prismatic" for kind in cell.robot.chain.joint_types + cell.positioner.chain.joint_types]
     lim_r, lim_p = cell.robot.limits, cell.positioner.limits
     lower, upper = np.concatenate([lim_r.lower, lim_p.lower]), np.concatenate([lim_r.upper, lim_p.upper])
     outside = (q < lower - POSITION_ATOL) | (q > upper + POSITION_ATOL)

@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpcell.core.fields import Fields
+from fpcell.core.fields import Fields, SourceMap
 from fpcell.plan.layered import Algorithm
 
 
@@ -29,7 +29,7 @@ class PlanConfig:
     transits: bool
 
 
-def plan_config(section: dict, source: str) -> PlanConfig:
+def plan_config(section: dict, source: str | SourceMap) -> PlanConfig:
     f = Fields(section, source, "plan")
     algorithm = Algorithm(f.string("algorithm", choices=tuple(a.value for a in Algorithm)))
     steps = f.sub("max_step_deg")

@@ -11,6 +11,7 @@ import numpy as np
 
 from fpcell.cell.model import Cell
 from fpcell.core.digest import digest_json
+from fpcell.core.fields import SourceMap
 from fpcell.graph.artefact import CourseGraph, GraphArtefact
 from fpcell.core import se3
 from fpcell.graph.build import T_TASK_TCP, evaluate, flange_targets, node_collides, part_poses
@@ -28,6 +29,7 @@ from fpcell.transit.joints import branch_of
 KIND = "plan"
 LAZY_GROWTH = 0.2  # per round, the lazy loop checks this much more of the largest positioner step around the path
 SCHEMA = (1, 0)
+GRAPH_SOURCE = "graph artefact config"  # how errors name the graph section recorded in the graph
 
 
 @dataclass(frozen=True)
@@ -94,7 +96,7 @@ def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: P
                          "raise plan.lazy_max_rounds or build the graph with graph.collision=exact")
 
 
-def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, source: str, course: CourseGraph,
+def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph,
                 grid: np.ndarray, dims: tuple[int, ...], steps: np.ndarray, world) -> tuple:
     """(CourseMotion or None, CourseReport or None, Stats) for one course."""
     limits = motion_limits(cell, cfg)
@@ -115,7 +117,7 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, source: str, course
     if not res.feasible:
         return None, _dead(course, res), stats
     stage_passed_test = stage["algorithm"] == cfg.algorithm.value
-    gcfg = graph_config(gsection, cell, source)
+    gcfg = graph_config(gsection, cell, GRAPH_SOURCE)
     res2 = res
     for r in cfg.refine:
         q_P = _positioner_path(cell, lg, res, limits)
@@ -195,21 +197,23 @@ _WORKER: tuple = ()  # what every course's planning reads, inherited by forked w
 
 def _plan_one(c: int) -> tuple:
     """plan_course for course c of the graph in ``_WORKER``: (motion, report, stats)."""
-    cell, cfg, gsection, source, graph, dims, steps, world = _WORKER
+    cell, cfg, gsection, graph, dims, steps, world = _WORKER
     course = graph.courses[c]
     try:
-        return plan_course(cell, cfg, gsection, source, course, graph.grid, dims, steps, world)
+        return plan_course(cell, cfg, gsection, course, graph.grid, dims, steps, world)
     except LazyLimitError as e:
         return None, CourseReport(course.course_id, 0, str(e)), Stats(stages=[])
 
 
 def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dict, transit_section: dict,
-               source: str, world=None, progress=None, jobs: int = 1) -> tuple[TrajectoryArtefact, list[CourseReport], dict]:
+               source: str | SourceMap, transit_source: str | SourceMap, world=None, progress=None,
+               jobs: int = 1) -> tuple[TrajectoryArtefact, list[CourseReport], dict]:
     """Plan every course of the graph (both directions where it holds them) and, with
     ``plan.transits``, their order and directions and the transits between them (``transit``
     section); without transits each course goes forward where it can, in the graph's order.
     Returns the trajectory artefact (None if no course is planned), the courses that no
     direction has a plan for, and the run's figures (wall time is kept out of the artefact).
+    ``source`` and ``transit_source`` name where the two sections come from in error messages.
     InfeasibleError naming both courses when a transit cannot be found."""
     cfg = plan_config(section, source)
     gsection = graph.envelope.config["graph"]
@@ -222,7 +226,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     course_summaries = []
     t0 = time.perf_counter()
     global _WORKER
-    _WORKER = (cell, cfg, gsection, source, graph, dims, steps, world)
+    _WORKER = (cell, cfg, gsection, graph, dims, steps, world)
     if jobs > 1:
         with multiprocessing.get_context("fork").Pool(jobs) as pool:
             planned = pool.map(_plan_one, range(len(graph.courses)), chunksize=1)
@@ -248,7 +252,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
         if world is None:
             from fpcell.cell.collision import CollisionWorld
             world = CollisionWorld(cell)
-        tcfg = transit_config(transit_section, source)
+        tcfg = transit_config(transit_section, transit_source)
         seq, mode = sequence(cell, [tuple(x and x[2] for x in pair) for pair in options], tcfg)
         motions = order_motions(cell, options, seq)
         ids = [c.course_id for _, c, _ in motions]

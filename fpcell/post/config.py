@@ -4,7 +4,7 @@ import re
 from dataclasses import dataclass
 from enum import Enum
 
-from fpcell.core.fields import Fields
+from fpcell.core.fields import Fields, SourceMap
 
 EVENTS = ("feed", "cut", "clamp", "heater", "compaction")
 RAPID_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
@@ -61,7 +61,7 @@ class PostConfig:
     course_end: tuple[SignalStep, ...]
 
 
-def post_config(section: dict, source: str) -> PostConfig:
+def post_config(section: dict, source: str | SourceMap) -> PostConfig:
     """Validate the ``post`` section; every problem is a one-line ``source:post.key: …`` error."""
     f = Fields(section, source, "post")
     d = f.sub("decimals")

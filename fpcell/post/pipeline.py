@@ -73,10 +73,12 @@ def post(traj_path: str, dialect: Dialect, outdir: str, mode: Mode | None = None
     Nothing appears in ``outdir`` unless every gate check passed: the files are written into a
     temporary directory, read back from there and checked, then moved in.
     """
+    if outdir == "-":
+        raise UsageError("-o -: a program is a folder of files, not a stream; give a directory")
     t0 = time.perf_counter()
     art, traj_digest, cell = read_input(traj_path)
-    section, source = stage_section("post", config_file, cell, overrides)
-    cfg = post_config(section, source)
+    section, sources = stage_section("post", config_file, cell, overrides)
+    cfg = post_config(section, sources)
     if mode is not None:
         cfg = replace(cfg, mode=mode)
     target = Path(outdir)

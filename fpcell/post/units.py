@@ -18,8 +18,11 @@ def linear_axes(cell: Cell) -> np.ndarray:
     return np.array([t == "prismatic" for t in types])
 
 
-def _scale(cell: Cell) -> np.ndarray:
-    return np.where(linear_axes(cell), 1e3, 180.0 / np.pi)
+def controller_units(cell: Cell) -> tuple[np.ndarray, list[str]]:
+    """(J,) factors model → controller value and the units, deg or mm for a prismatic axis
+    (messages about joint values use them too)."""
+    linear = linear_axes(cell)
+    return np.where(linear, 1e3, 180.0 / np.pi), ["mm" if lin else "deg" for lin in linear]
 
 
 def to_controller(cell: Cell, q: np.ndarray) -> np.ndarray:
@@ -29,13 +32,13 @@ def to_controller(cell: Cell, q: np.ndarray) -> np.ndarray:
     c[:, :n_r] = ctl.sign * c[:, :n_r] + ctl.offset
     if ctl.j23_coupled:
         c[:, 2] += c[:, 1]
-    return c * _scale(cell)
+    return c * controller_units(cell)[0]
 
 
 def from_controller(cell: Cell, c: np.ndarray) -> np.ndarray:
     """Controller values (n, J) deg / mm → model values (n, J) rad / m (inverse of ``to_controller``)."""
     ctl, n_r = cell.controller, cell.robot.chain.n_joints
-    q = np.array(c, dtype=float) / _scale(cell)
+    q = np.array(c, dtype=float) / controller_units(cell)[0]
     if ctl.j23_coupled:
         q[:, 2] -= q[:, 1]
     q[:, :n_r] = ctl.sign * (q[:, :n_r] - ctl.offset)

@@ -19,7 +19,7 @@ from fpcell.post.config import Dialect, PostConfig
 from fpcell.post.program import Program
 from fpcell.post.readback import ReadBack
 from fpcell.post.text import IDENTIFIER_LIMIT, LINE_LIMIT
-from fpcell.post.units import from_controller, linear_axes
+from fpcell.post.units import controller_units, from_controller, linear_axes
 
 CARTESIAN_JOINT_TOL_DEG = 0.01  # IK of rounded Cartesian targets (mm / quaternion rounding) vs planned joints
 
@@ -42,6 +42,7 @@ def verify(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, file
     fails: list[str] = []
     d = cfg.decimals
     names = cell.joint_names
+    scale, unit = controller_units(cell)
 
     def where(i: int) -> str:
         c = program.course[i]
@@ -87,7 +88,8 @@ def verify(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, file
     err = np.abs(q - program.q)
     if (err[joint_pts] > rounding).any():
         i, j = np.argwhere((err > rounding) & joint_pts[:, None])[0]
-        fails.append(f"{where(i)}: {names[j]} reads back {err[i, j]:.3g} away from the input (rounding {rounding[j]:.3g})")
+        fails.append(f"{where(i)}: {names[j]} reads back {err[i, j] * scale[j]:.3g} {unit[j]} away from the input "
+                     f"(rounding {rounding[j] * scale[j]:.3g} {unit[j]})")
     q_err[joint_pts] = err[joint_pts].max(axis=1) if joint_pts.any() else 0.0
 
     lo = np.concatenate([cell.robot.limits.lower, cell.positioner.limits.lower])
@@ -96,8 +98,8 @@ def verify(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, file
     out = ~((q >= lo - 1e-12) & (q <= hi + 1e-12))
     if out.any():
         i, j = np.argwhere(out)[0]
-        fails.append(f"{where(i)}: {names[j]} = {np.degrees(q[i, j]):.4f} deg outside its limits "
-                     f"{np.degrees(lo[j]):g}..{np.degrees(hi[j]):g} deg ({out.any(axis=1).sum()} points)")
+        fails.append(f"{where(i)}: {names[j]} = {q[i, j] * scale[j]:.4f} {unit[j]} outside its limits "
+                     f"{lo[j] * scale[j]:g}..{hi[j] * scale[j]:g} {unit[j]} ({out.any(axis=1).sum()} points)")
     t_tol = 0.5 * 10.0 ** -d.time + 1e-9
     if (rb.dt[1:] <= 0).any():
         fails.append(f"{where(1 + int(np.argmax(rb.dt[1:] <= 0)))}: motion without a positive time")
@@ -107,8 +109,8 @@ def verify(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, file
         fast = speed > vmax * (1 + 1e-9)
         if fast.any():
             i, j = np.argwhere(fast)[0]
-            fails.append(f"{where(i + 1)}: {names[j]} moves at {np.degrees(speed[i, j]):.3f} deg/s, above its limit "
-                         f"{np.degrees(vmax[j]):g} deg/s ({fast.any(axis=1).sum()} motions)")
+            fails.append(f"{where(i + 1)}: {names[j]} moves at {speed[i, j] * scale[j]:.3f} {unit[j]}/s, above its "
+                         f"limit {vmax[j] * scale[j]:g} {unit[j]}/s ({fast.any(axis=1).sum()} motions)")
     t_err = np.abs(np.cumsum(rb.dt) - (program.t - program.t[0]))
     if t_err.max() > t_tol:
         i = int(np.argmax(t_err))

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpcell.core.fields import Fields
+from fpcell.core.fields import Fields, SourceMap
 
 
 class Sequencing(enum.Enum):
@@ -36,7 +36,7 @@ class TransitConfig:
     exact_max_courses: int
 
 
-def transit_config(section: dict, source: str) -> TransitConfig:
+def transit_config(section: dict, source: str | SourceMap) -> TransitConfig:
     """Check the effective ``transit`` section; ConfigError ``source:transit.key: …`` otherwise."""
     f = Fields(section, source, "transit")
     h = f.sub("heuristic")

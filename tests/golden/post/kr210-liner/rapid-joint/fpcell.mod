@@ -1,7 +1,7 @@
 MODULE fpcell
   ! fpcell 0.1.0 fp-post: rapid program, joint targets
   ! cell kr210-liner sha256:01766f05be3b67c3599fa2ed3bafdaf4f42df96389beac97fca061a13010adef
-  ! trajectory sha256:334068a72698f1f3f37dbe0e8143bbccdec4fcc6cfb37fc4a1e2b0136ecacc77
+  ! trajectory sha256:7e92ba5cdd5e0c688d4c1a885fb427ae8fdf4ce67790b9b52e66da3fcf1450e3
   ! config sha256:3578534ae844214361f5750872d24ae872782681f313a9bfb85d0d3ca01ebcbd
   ! courses (2): synthetic/000 synthetic/001
   PERS tooldata tHead:=[TRUE,[[0.000,0.000,400.000],[1.0000000,0.0000000,0.0000000,0.0000000]],[50.000,[0.000,0.000,200.000],[1,0,0,0],0,0,0]];
