@@ -1,4 +1,5 @@
-"""Discretisation, task frames and curvature analytics on surfaces with known answers."""
+"""Smooth courses (fitted within tolerance, equal steps), task frames and curvature analytics on
+surfaces with known answers."""
 
 import numpy as np
 import pytest
@@ -6,9 +7,15 @@ import trimesh
 from hypothesis import given, settings, strategies as st
 
 from fpcell.cam.analytics import course_curvature, ply_coverage
-from fpcell.cam.discretise import _chord_errors, resample
-from fpcell.cam.frames import reversed_course, task_frames
+from fpcell.cam.frames import reversed_course
+from fpcell.cam.smoothing import frame_noise, smooth_course
 from fpcell.cam.surface import Surface, SurfaceCurve
+
+FIT, FIT_ANGLE = 2e-4, np.radians(0.3)  # the default fit tolerances
+
+
+def frames_of(surface, curve, spacing=0.01, chord=1e-4, fit=FIT, angle=FIT_ANGLE):
+    return smooth_course(surface, curve, spacing, chord, fit, angle)
 
 
 def plate(n=40, size=1.0):
@@ -57,59 +64,89 @@ def plate_polyline(surface, corners, n=40, size=1.0):
 
 @given(st.floats(0.0, np.pi), st.floats(0.003, 0.05))
 @settings(max_examples=25, deadline=None)
-def test_straight_course_resampled_evenly(angle, spacing):
+def test_straight_course_in_equal_steps(angle, spacing):
     s = plate()
     d = np.array([np.cos(angle), np.sin(angle), 0.0])
     p0 = np.array([0.5, 0.5, 0.0]) - 0.4 * d
     pts = np.array([p0, p0 + 0.8 * d])
-    out, closed = resample(s, plate_polyline(s, pts), spacing, 1e-4)
+    T, closed = frames_of(s, plate_polyline(s, pts), spacing)
     assert not closed
-    steps = np.linalg.norm(np.diff(out.points, axis=0), axis=1)
-    assert np.allclose(steps, steps[0], atol=1e-12) and steps[0] <= spacing + 1e-12
-    assert np.allclose(out.points[[0, -1]], pts[[0, -1]], atol=1e-12)
-    bary = s.barycentric(out.faces, out.points)
-    assert bary.min() > -1e-9  # every point lies in its face
+    steps = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1)
+    assert np.allclose(steps, steps[0], rtol=1e-6) and steps[0] <= spacing * (1 + 1e-6)
+    assert np.allclose(T[[0, -1], :3, 3], pts[[0, -1]], atol=1e-9)  # a line fits itself
+    assert np.allclose(T[:, :3, 2], [0, 0, 1], atol=1e-9) and np.allclose(T[:, :3, 0], d, atol=1e-9)
 
 
-def test_chord_refinement_bounds_the_error():
+def test_chord_tolerance_shrinks_every_step():
     s = plate()
-    pts = np.array([[0.1, 0.1, 0], [0.3, 0.3, 0], [0.9, 0.1, 0]])  # a kink the chords would cut
-    out, _ = resample(s, plate_polyline(s, pts), 0.5, 1e-3)
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
-    s_out = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(out.points, axis=0), axis=1))])
-    assert _chord_errors(pts, cum, s_out).max() <= 1e-3
-    assert len(out.points) > 3
+    phi = np.linspace(0.0, np.pi, 400)
+    arc = np.stack([0.5 + 0.2 * np.cos(phi), 0.3 + 0.2 * np.sin(phi), np.zeros_like(phi)], axis=1)
+    coarse, _ = frames_of(s, on_surface(s, arc), spacing=0.05, chord=1.0)
+    fine, _ = frames_of(s, on_surface(s, arc), spacing=0.05, chord=2e-4)
+    chord = np.linalg.norm(np.diff(fine[:, :3, 3], axis=0), axis=1)
+    assert np.allclose(chord, chord[0], rtol=1e-3)  # still equal steps, all shorter
+    assert len(coarse) == 14 and len(fine) > len(coarse)
+    assert chord[0] ** 2 / (8 * 0.2) <= 2e-4  # the sagitta of a step on the 0.2 m arc
 
 
-def test_closed_loop_drops_the_repeated_end():
+def test_closed_loop_in_equal_steps_without_the_repeated_end():
     s = cylinder()
     phi = np.linspace(0, 2 * np.pi, 2001)
     pts = np.stack([0.3 * np.cos(phi), 0.3 * np.sin(phi), np.zeros_like(phi)], axis=1)
     pts[-1] = pts[0]
-    out, closed = resample(s, on_surface(s, pts), 0.01, 1e-3)
-    assert closed and np.linalg.norm(out.points[-1] - out.points[0]) > 0.005
+    T, closed = frames_of(s, on_surface(s, pts))
+    p = T[:, :3, 3]
+    steps = np.linalg.norm(np.diff(np.vstack([p, p[:1]]), axis=0), axis=1)  # the closing step too
+    assert closed and np.allclose(steps, steps.mean(), rtol=1e-3) and steps.max() <= 0.01
+    assert frame_noise(T, closed) < np.radians(0.001)
 
 
-def test_frames_orthonormal_and_normal_on_cylinder():
+def test_helix_on_a_facetted_cylinder_comes_out_smooth():
+    """A helix traced on a 256-facet cylinder (its points on the flat facets, up to 0.09 mm inside
+    the true surface): the fitted course lies within the fit tolerance of the true cylinder, its
+    normals are radial, its frames turn uniformly (frame noise tiny, far below the facet trace's),
+    and its curvatures are the helix's."""
     r = 0.3
     s = cylinder(r)
-    phi = np.linspace(0, 2 * np.pi, 7201)[:-1]  # dense, so consecutive points share a face
-    pts = np.stack([r * np.cos(phi), r * np.sin(phi), 0.1 + 0.05 * phi], axis=1)  # a helix
-    curve, closed = resample(s, on_surface(s, pts), 0.01, 1e-4)
-    T = task_frames(s, curve, closed)
+    phi = np.linspace(0, 2 * np.pi, 7201)[:-1]
+    helix = np.stack([r * np.cos(phi), r * np.sin(phi), 0.1 + 0.05 * phi], axis=1)
+    trace = on_surface(s, helix)  # projected onto the facets
+    trace = SurfaceCurve(trimesh.proximity.closest_point(s.mesh, helix)[0], trace.faces)
+    T, closed = frames_of(s, trace)
     R = T[:, :3, :3]
     assert np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)).max() < 1e-12
     assert np.abs(np.linalg.det(R) - 1).max() < 1e-12
-    radial = curve.points.copy()
+    p = T[:, :3, 3]
+    assert np.abs(np.linalg.norm(p[:, :2], axis=1) - r).max() <= FIT + 1e-4  # facets: 0.09 mm sagitta
+    radial = p.copy()
     radial[:, 2] = 0
     radial /= np.linalg.norm(radial, axis=1, keepdims=True)
-    assert np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", R[:, :, 2], radial), -1, 1))).max() < 0.1
+    assert np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", R[:, :, 2], radial), -1, 1))).max() < 0.35
+    inner = slice(10, -10)
+    assert np.degrees(frame_noise(T[inner], False)) < 0.01
+    raw = np.zeros((len(helix), 4, 4))  # the facet trace's own frames: normals and chords of the facets
+    raw[:, :3, 2] = s.face_normals_at(trace.faces)
+    raw[:-1, :3, 0] = np.diff(trace.points, axis=0)
+    raw[-1, :3, 0] = raw[-2, :3, 0]
+    raw[:, :3, 0] /= np.linalg.norm(raw[:, :3, 0], axis=1, keepdims=True)
+    assert frame_noise(T[inner], False) < 0.1 * frame_noise(raw, False)
     # normal curvature of a helix of angle β to the hoop direction: -cos²β / r
     curv = course_curvature(T, closed, None)
     beta = np.arctan(0.05 / r)
-    inner = slice(10, -10)
-    assert np.allclose(curv.normal[inner], -np.cos(beta) ** 2 / r, rtol=0.02)
+    assert np.allclose(curv.normal[inner], -np.cos(beta) ** 2 / r, rtol=0.01)
     assert np.abs(curv.geodesic[inner]).max() < 0.05  # a helix is a geodesic of the cylinder
+
+
+def test_planted_noise_is_smoothed_within_the_tolerance():
+    s = plate()
+    x = np.linspace(0.1, 0.9, 801)
+    noise = 1.5e-4 * (-1.0) ** np.arange(len(x))  # a ±0.15 mm sawtooth across a straight course
+    pts = np.stack([x, 0.5 + noise, np.zeros_like(x)], axis=1)
+    T, _ = frames_of(s, on_surface(s, pts))
+    assert np.abs(T[:, 1, 3] - 0.5).max() < 1e-5  # through the middle: the line itself
+    assert np.degrees(np.abs(np.arcsin(T[:, 1, 0])).max()) < 0.01  # and along it
+    T, _ = frames_of(s, on_surface(s, pts), fit=5e-5)  # a tolerance below the noise must follow it
+    assert np.abs(T[:, 1, 3] - 0.5).max() > 5e-5
 
 
 @given(st.floats(-0.4, 0.4), st.floats(0.2, 0.8))
@@ -117,23 +154,22 @@ def test_frames_orthonormal_and_normal_on_cylinder():
 def test_reversed_course_is_the_same_course_laid_the_other_way(slope, y):
     s = plate()
     pts = np.array([[0.1, y, 0], [0.9, y + slope, 0]])
-    curve, closed = resample(s, plate_polyline(s, pts), 0.01, 1e-4)
-    T = task_frames(s, curve, closed)
+    T, closed = frames_of(s, plate_polyline(s, pts))
     R = reversed_course(T)
-    back, _ = resample(s, plate_polyline(s, pts[::-1]), 0.01, 1e-4)
+    back, _ = frames_of(s, plate_polyline(s, pts[::-1]))
     assert np.allclose(R[:, :3, 3], T[::-1, :3, 3], atol=1e-12)  # the same points, the other way
     assert np.allclose(R[:, :3, 2], T[::-1, :3, 2]) and np.allclose(R[:, :3, 0], -T[::-1, :3, 0])
     assert np.abs(np.linalg.det(R[:, :3, :3]) - 1).max() < 1e-12
     # X points along the travel: as the frames of the course traced from its other end
-    assert np.allclose(R[1:-1, :3, 0], task_frames(s, back, closed)[1:-1, :3, 0], atol=1e-6)
+    assert np.allclose(R[:, :3, 0], back[:, :3, 0], atol=1e-6)
+    assert np.allclose(R[:, :3, 3], back[:, :3, 3], atol=1e-6)
     assert np.array_equal(reversed_course(R), T)
 
 
 def test_angle_deviation_signed_about_normal():
     s = plate()
     pts = np.array([[0.1, 0.5, 0], [0.9, 0.5, 0]])
-    curve, closed = resample(s, plate_polyline(s, pts), 0.01, 1e-4)
-    T = task_frames(s, curve, closed)
+    T, closed = frames_of(s, plate_polyline(s, pts))
     a = np.radians(10)
     dev = course_curvature(T, closed, np.array([np.cos(a), np.sin(a), 0.0])).angle_deviation
     assert np.allclose(dev, -a, atol=1e-12)
@@ -145,8 +181,7 @@ def test_ply_coverage_gap_and_overlap():
 
     def course(y):
         pts = np.array([[0.0, y, 0], [1.0, y, 0]])
-        c, closed = resample(s, plate_polyline(s, pts), spacing, 1e-4)
-        return task_frames(s, c, closed)
+        return frames_of(s, plate_polyline(s, pts), spacing)[0]
 
     centres, areas = s.mesh.triangles_center, s.mesh.area_faces
     exact = ply_coverage([course(0.05 + k * width) for k in range(10)], width, spacing, centres, areas)

@@ -78,6 +78,8 @@ class PlyConfig:
 class PathConfig:
     spacing: float
     chord_tolerance: float
+    fit_tolerance: float
+    fit_angle_tolerance: float
     width: float
     min_length: float
     min_steering_radius: float
@@ -107,6 +109,8 @@ def path_config(section: dict, source: str | SourceMap = "config") -> PathConfig
     cfg = PathConfig(
         spacing=f.number("point_spacing_mm", positive=True) * 1e-3,
         chord_tolerance=f.number("chord_tolerance_mm", positive=True) * 1e-3,
+        fit_tolerance=f.number("fit_tolerance_mm", positive=True) * 1e-3,
+        fit_angle_tolerance=np.radians(f.number("fit_tolerance_deg", positive=True)),
         width=f.number("course_width_mm", positive=True) * 1e-3,
         min_length=f.number("min_course_length_mm", nonnegative=True) * 1e-3,
         min_steering_radius=f.number("min_steering_radius_mm", positive=True) * 1e-3,

@@ -8,8 +8,7 @@ import numpy as np
 from fpcell.cam.analytics import course_curvature, ply_coverage
 from fpcell.cam.artefact import KIND, SCHEMA, PathArtefact
 from fpcell.cam.config import PathConfig, PlyConfig, path_config
-from fpcell.cam.discretise import resample
-from fpcell.cam.frames import task_frames
+from fpcell.cam.smoothing import frame_noise, smooth_course
 from fpcell.cam.mesh import load_part_mesh
 from fpcell.cam.surface import Surface, SurfaceCurve
 from fpcell.core.digest import digest_file, digest_json
@@ -84,8 +83,8 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str |
         for k, curve in enumerate(curves):
             if cfg.direction == "alternate" and k % 2 == 1:
                 curve = curve.reversed()
-            points, closed = resample(surface, curve, cfg.spacing, cfg.chord_tolerance)
-            frames = task_frames(surface, points, closed)
+            frames, closed = smooth_course(surface, curve, cfg.spacing, cfg.chord_tolerance, cfg.fit_tolerance,
+                                           cfg.fit_angle_tolerance)
             if ply.method in ("helix", "hoop"):
                 curv = course_curvature(frames, closed, None)
                 curv = dataclasses.replace(curv, angle_deviation=revolution_deviation(rev, ply, cfg.width, frames))
@@ -112,6 +111,7 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str |
                 "min_steering_radius_m": round(float(radius), 4),
                 "max_normal_curvature_1_m": round(float(np.abs(curv.normal).max()), 4),
                 "max_angle_deviation_deg": round(float(np.degrees(np.abs(curv.angle_deviation).max())), 4),
+                "frame_noise_deg": round(float(np.degrees(frame_noise(frames, closed))), 5),
             })
         cov = ply_coverage(ply_frames, cfg.width, cfg.spacing, surface.mesh.triangles_center,
                            surface.mesh.area_faces)
