@@ -48,7 +48,7 @@ plan:                           # fp-plan: time-optimal motion by dynamic progra
 smooth:                         # fp-smooth: positioner-profile smoothing, jerk-limited retiming, dense check
   positioner_profile:           # the redundant axes' profile q_P(t) of each course (seed 000, end of §4.2.2)
     method: spline              # spline (smoothing spline within tolerance) | poly5 (the seed's fit) | none
-    tolerance_deg: 1.0          # spline: largest departure from the planned profile
+    tolerance_deg: 5.0          # spline: largest departure from the planned profile (the robot follows by IK)
   timing:                       # seed 001 §III.F–H: min k_T·T + k_J·Σ_j ∫ (jerk_j / jerk limit_j)² dt
     time_weight: 1.0            # k_T
     jerk_weight: 0.01           # k_J (dimensionless: jerk normalised by its limit); 0 = time-optimal

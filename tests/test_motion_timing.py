@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 import fpcell.motion.timing as timing
 from fpcell.motion import JointLimits, TimingStatus, fit, interval_peaks, jerk_integral, retime, verify
+from fpcell.motion.spline import fit_at_rest
 
 INF = np.inf
 
@@ -38,6 +39,31 @@ def test_spline_end_velocities_clamped():
     np.testing.assert_allclose(spline.evaluate(spline.t[[0, -1]], 1), [v0, v1], atol=1e-9)
     rest, _, _ = random_spline(4, v_ends=False)
     np.testing.assert_allclose(rest.evaluate(rest.t[[0, -1]], 1), 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 9, 30])
+def test_spline_at_rest_has_zero_end_velocity_and_acceleration(n):
+    """fit_at_rest: through every given knot at its time, velocity and acceleration 0 at both ends
+    (to 1e-9), C² at every knot, the virtual ones included (one inside the first and one inside the
+    last interval)."""
+    rng = np.random.default_rng(n)
+    t = 2.0 + np.concatenate([[0.0], np.cumsum(rng.uniform(0.2, 1.5, n - 1))])
+    q = np.cumsum(rng.normal(size=(n, 3)), axis=0)
+    spline = fit_at_rest(t, q)
+    assert len(spline.t) == n + 2 and np.array_equal(spline.knot_t, t)
+    assert t[0] < spline.t[1] < t[1] and t[-2] < spline.t[-2] < t[-1]  # the virtual knots
+    np.testing.assert_allclose(spline.evaluate(t), q, atol=1e-9)
+    np.testing.assert_array_equal(spline.knot_q, q)
+    h = spline.t[-1] - spline.t[-2]
+    c = spline.coeffs[-1]  # the end of the last piece, not an extrapolation
+    ends = np.array([spline.evaluate(t[:1], 1)[0], spline.evaluate(t[:1], 2)[0],
+                     c[1] + h * (2 * c[2] + 3 * h * c[3]), 2 * c[2] + 6 * h * c[3]])
+    assert np.abs(ends).max() < 1e-9
+    c, s = spline.coeffs[:-1], np.diff(spline.t)[:-1, None]
+    for order, end in enumerate([c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3])),
+                                 c[:, 1] + s * (2 * c[:, 2] + 3 * s * c[:, 3]), 2 * c[:, 2] + 6 * s * c[:, 3]]):
+        start = spline.evaluate(spline.t[1:-1], order)
+        np.testing.assert_allclose(end, start, atol=1e-9 * (1 + np.abs(start).max()))
 
 
 def test_jerk_integral_matches_numerical_integration():
@@ -76,21 +102,24 @@ def test_three_knot_velocity_bound():
     assert res.velocity_ratio == pytest.approx(1.0, abs=1e-6)
 
 
-@settings(max_examples=20, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), n=st.integers(3, 14), J=st.integers(1, 3),
-       k_J=st.sampled_from([0.0, 1e-3]))
-def test_random_paths_respect_limits(seed, n, J, k_J):
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(2, 14), J=st.integers(1, 3),
+       k_J=st.sampled_from([0.0, 1e-3]), still=st.booleans())
+def test_random_paths_respect_limits(seed, n, J, k_J, still):
     rng = np.random.default_rng(seed)
     q = np.cumsum(rng.normal(scale=0.5, size=(n, J)), axis=0)
     limits = JointLimits(rng.uniform(0.5, 3, J), rng.uniform(1, 10, J), rng.uniform(5, 50, J))
-    res = retime(q, limits, rng.uniform(0.1, 1.0, n - 1), k_J=k_J)
-    assert res.violations == 0
+    res = retime(q, limits, rng.uniform(0.1, 1.0, n - 1), k_J=k_J, zero_end_acceleration=still)
+    assert res.violations == 0 and res.status is TimingStatus.OPTIMISED
+    assert np.array_equal(res.t, res.spline.knot_t) and len(res.t) == n
+    if still:
+        assert np.abs(res.spline.coeffs[0, 2]).max() == 0 and np.abs(res.spline.evaluate(res.t[-1:], 2)).max() < 1e-9
     assert verify(res.spline, limits) == 0
     assert max(res.velocity_ratio, res.acceleration_ratio, res.jerk_ratio) <= 1 + 1e-9
     assert res.objective <= res.initial_objective * (1 + 1e-12)
     if k_J == 0:
         assert res.optimised_time <= res.initial_time * (1 + 1e-12)
-    np.testing.assert_allclose(res.spline.q, q)
+    np.testing.assert_allclose(res.spline.knot_q, q)
 
 
 def smooth_course(n=60, J=3, seed=0):
@@ -133,6 +162,29 @@ def test_two_knot_move_closed_form(order):
     assert res.violations == 0
 
 
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_two_knot_move_at_rest_closed_form(order):
+    """One interval 0 → D rad, v = a = 0 at both ends: virtual knots p, D − p at T/3 and 2T/3 (H = T/3),
+    M = (0, m, −m, 0) by symmetry. Row 0 of the clamped system gives p = H²·m/6, row 1
+    3·H·m = 6·(D − 3p)/H, so m = D/H², p = D/6. Peaks: |v| at T/2 = D/(2H) + m·H/4 = 9D/(4T),
+    |a| = m = 9D/T², |jerk| on the middle third 2m/H = 54D/T³; the shortest T under one limit L is
+    2.25·D/L, √(9D/L), ∛(54D/L)."""
+    D, L = 0.8, 3.0
+    lim = [np.array([L]) if k == order else np.array([INF]) for k in (1, 2, 3)]
+    res = retime(np.array([[0.0], [D]]), JointLimits(*lim), np.array([5.0]), zero_end_acceleration=True)
+    expected = {1: 2.25 * D / L, 2: np.sqrt(9 * D / L), 3: np.cbrt(54 * D / L)}[order]
+    assert expected <= res.optimised_time <= expected * (1 + 2 * timing.MARGIN)
+    np.testing.assert_allclose(res.spline.q[1:3, 0], [D / 6, 5 * D / 6], rtol=1e-12)
+    assert res.violations == 0
+
+
+def test_zero_end_acceleration_costs_little_on_a_long_course():
+    q, limits, h0 = smooth_course(n=120, seed=3)
+    free, still = (retime(q, limits, h0, zero_end_acceleration=z) for z in (False, True))
+    assert still.status is TimingStatus.OPTIMISED and still.violations == 0
+    assert free.optimised_time < still.optimised_time < free.optimised_time + 2 * 8.0 / 40.0  # ≈ a/jerk per end
+
+
 def test_per_interval_min_interval_honoured():
     q, limits, h0 = smooth_course(n=40, seed=2)
     free = np.diff(retime(q, limits, h0).t)
@@ -148,14 +200,15 @@ def test_per_interval_min_interval_honoured():
     assert np.diff(scalar.t).min() >= 0.2 * (1 - 1e-12)
 
 
-def test_constraint_and_objective_gradients_match_finite_differences():
+@pytest.mark.parametrize("n, still", [(150, False), (150, True), (2, True), (3, True), (5, True)])
+def test_constraint_and_objective_gradients_match_finite_differences(n, still):
     rng = np.random.default_rng(1)
-    n, J = 150, 3
+    J = 3
     q = np.cumsum(rng.normal(size=(n, J)), axis=0)
     limits = JointLimits(np.array([1.0, 2, INF]), np.array([3.0, 4, 5]), np.array([10.0, INF, 20]))
     h = rng.uniform(0.5, 1.5, n - 1)
     for width in (1, 7):
-        model = timing._Model(q, limits, h, timing._basis(n - 1, width), 1.0, 0.3)
+        model = timing._Model(q, limits, h, timing._basis(n - 1, width), 1.0, 0.3, still)
         c = rng.normal(scale=0.1, size=model.B.shape[1])
         df, dg = model.gradients(c, np.ones(model.kind.size, dtype=bool))
         dg = dg.toarray()
@@ -205,18 +258,18 @@ def test_input_errors():
         JointLimits([1.0], [0.0], [1.0])
 
 
-@given(st.integers(0, 2**32 - 1), st.floats(1.0, 5.0))
+@given(st.integers(0, 2**32 - 1), st.floats(1.0, 5.0), st.booleans())
 @settings(max_examples=20, deadline=None)
-def test_slowed_runs_the_same_path_slower(seed, factor):
+def test_slowed_runs_the_same_path_slower(seed, factor, still):
     from fpcell.motion.timing import _objective, peak_ratios, slowed
     rng = np.random.default_rng(seed)
     q = np.cumsum(rng.normal(0, 0.2, (12, 3)), axis=0)
     limits = JointLimits(np.full(3, 1.0), np.full(3, 2.0), np.full(3, 10.0))
-    res = retime(q, limits, np.full(11, 0.1), k_T=1.0, k_J=0.01)
+    res = retime(q, limits, np.full(11, 0.1), k_T=1.0, k_J=0.01, zero_end_acceleration=still)
     slow = slowed(res, factor, 1.0)
     u = np.linspace(0, res.t[-1], 200)
     assert np.allclose(slow.spline.evaluate(u * factor), res.spline.evaluate(u), atol=1e-9)  # the same path
     assert np.allclose(slow.spline.evaluate(u * factor, 1) * factor, res.spline.evaluate(u, 1), atol=1e-9)
     v, a, j = peak_ratios(slow.spline, limits)
     assert np.isclose(v, slow.velocity_ratio) and np.isclose(a, slow.acceleration_ratio) and np.isclose(j, slow.jerk_ratio)
-    assert np.isclose(slow.objective, _objective(np.diff(slow.t), q, 1.0, 0.01), rtol=1e-6)
+    assert np.isclose(slow.objective, _objective(np.diff(slow.t), q, 1.0, 0.01, still), rtol=1e-6)

@@ -17,6 +17,7 @@ from fpcell.cli.plan import main as fp_plan
 from fpcell.cli.post import main as fp_post
 from fpcell.cli.smooth import main as fp_smooth
 from fpcell.io import read_trajectory
+from fpcell.motion.timing import joint_limits
 
 COURSES = "graph.courses=[helix+45/000, helix+45/001]"
 
@@ -59,10 +60,16 @@ def test_courses_are_joined_by_a_collision_free_transit(ply):
     assert not hit.collides.any()  # the planned transit, straight joint segments between its knots
 
 
-def test_whole_ply_smoothed_and_posted(ply):
-    r = invoke(fp_smooth, ply / "plan.mcap", "-o", ply / "traj.mcap", "--json")
-    report = json.loads(r.stdout)
+@pytest.fixture(scope="module")
+def smoothed(ply):
+    """fp-smooth's report on the ply; the trajectory is ply / traj.mcap."""
+    return json.loads(invoke(fp_smooth, ply / "plan.mcap", "-o", ply / "traj.mcap", "--json").stdout)
+
+
+def test_whole_ply_smoothed_and_posted(ply, smoothed):
+    report = smoothed
     assert report["violations"] == 0 and len(report["transits"]) == 1
+    assert report["timeline"]["joins"] == 2 and report["timeline"]["violations"] == 0
     traj = read_trajectory(ply / "traj.mcap", "traj", 1)
     assert np.all(np.diff(traj.samples.t) > 0) and traj.samples.t[-1] == pytest.approx(report["total_time_s"])
     invoke(fp_smooth, ply / "plan.mcap", "-o", ply / "traj-jobs.mcap", "--jobs", "2")
@@ -72,6 +79,33 @@ def test_whole_ply_smoothed_and_posted(ply):
     assert post["cycle_time_s"] >= report["total_time_s"]
     assert (ply / "krl").is_dir()
     assert dependency_strings([ply]) == []  # path, graph, plan, traj and program: fpcell's bytes only
+
+
+def test_jerk_within_its_limit_across_the_joins(ply, smoothed):
+    """Independently of fp-smooth's checks: the jerk as the finite difference of the written dense
+    samples' accelerations, over the whole trajectory and both joins (course → transit → course).
+    The pieces join at rest with zero acceleration, so the acceleration is continuous and piecewise
+    linear and Δa/Δt is the mean jerk between two samples: no discretisation allowance; the 1e-9 of
+    the acceleration limit allows for rounding of the two accelerations (samples near a knot are
+    down to ~1 µs apart). An acceleration step at a join, of the order of the limit, gives
+    ~limit/1 ms: 100 to 110 times the jerk limit before the zero-acceleration ends."""
+    traj = read_trajectory(ply / "traj.mcap", "traj", 1)
+    limits = joint_limits(load_cell("kr210-liner"))
+    s = traj.samples
+    da, dt = np.diff(s.qdd, axis=0), np.diff(s.t)[:, None]
+    joins = np.flatnonzero(np.diff(traj.point_data["samples.course"]) != 0)
+    assert len(joins) == 2
+    ratio = (np.abs(da) - 1e-9 * limits.acceleration) / (limits.jerk * dt)
+    around = np.concatenate([np.arange(j - 2, j + 3) for j in joins])
+    assert ratio[around].max() <= 1 + 1e-9, f"jerk across a join: {ratio[around].max():.3g} × its limit"
+    worst = 1 + ratio.max(axis=1).argmax()
+    assert ratio.max() <= 1 + 1e-9, f"jerk: {ratio.max():.3g} × its limit at t = {s.t[worst]:.4f} s"
+    c = traj.course
+    edge = np.flatnonzero(np.diff(c) != 0)
+    stops = np.r_[0, edge[c[edge] >= 0], edge[c[edge + 1] >= 0] + 1, traj.knots.n - 1]  # each course's ends
+    assert len(stops) == 4  # two courses: their first and last knots
+    assert (np.abs(traj.knots.qdd[stops]) <= 1e-9 * limits.acceleration).all()  # at rest: v = a = 0
+    assert np.abs(traj.knots.qd[stops]).max() <= 1e-9
 
 
 def test_without_transits_post_refuses_the_jump(ply, tmp_path):

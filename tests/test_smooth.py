@@ -22,7 +22,8 @@ from fpcell.graph.status import Status
 from fpcell.io import read_trajectory
 from fpcell.motion.profile import apply_profile, poly5, smooth_profile, smoothing_spline
 from fpcell.motion.spline import fit
-from fpcell.motion.verification import tcp_in_part, verify_course
+from fpcell.motion.timing import joint_limits, retime
+from fpcell.motion.verification import FD_JERK, tcp_in_part, verify_course, verify_timeline
 
 KR210 = load_cell("kr210-liner")
 
@@ -77,6 +78,7 @@ def test_profile_fits():
     noisy = cubic + 0.01 * np.random.default_rng(1).normal(size=cubic.shape)
     smooth = smoothing_spline(t, noisy, 0.02)
     assert np.abs(smooth - noisy).max() <= 0.02
+    np.testing.assert_allclose(smooth[[0, -1]], noisy[[0, -1]], atol=1e-6)  # bent into the planned ends
     rough = np.abs(np.diff(noisy - cubic, 2, axis=0)).sum()
     assert np.abs(np.diff(smooth - cubic, 2, axis=0)).sum() < 0.3 * rough  # most of the noise is gone
     np.testing.assert_array_equal(smooth_profile(t, noisy, "none", 0.1), noisy)
@@ -92,6 +94,31 @@ def test_verification_reports_time_joint_and_value():
     assert {"velocity", "acceleration", "jerk", "path"} <= {k for k, n in bad.counts.items() if n}
     v = bad.listed[0]
     assert 0 <= v.t <= 0.05 and v.joint in KR210.joint_names + ("TCP",) and abs(v.value) > v.limit
+
+
+@pytest.mark.parametrize("still", [False, True])
+def test_timeline_check_across_a_join(still):
+    """Two pieces sharing a knot, each timed within the limits on its own. With an acceleration step at
+    the join (``fit``'s ends) the finite-difference jerk across it is far beyond the limit, and the
+    timeline check reports it at the join; with zero end accelerations it is within the limit."""
+    _, q, _ = kr210_course()
+    limits = joint_limits(KR210)
+    timeline, start = [], 0.0
+    for k, part in enumerate((q[:13], q[12:])):
+        res = retime(part, limits, np.ones(len(part) - 1), zero_end_acceleration=still)
+        assert res.violations == 0
+        timeline.append((start, res.spline, k > 0))
+        start += res.optimised_time
+    check = verify_timeline(KR210, timeline, 1e-3)
+    assert check.joins == 1 and check.samples > start / 1e-3
+    if still:
+        assert check.violations == 0 and check.max_join_jerk_ratio <= 1 and check.max_join_acceleration_step < 1e-9
+    else:
+        assert check.counts[FD_JERK] > 0 and check.max_join_jerk_ratio > 10
+        assert set(check.counts) - {FD_JERK} <= {k for k, n in check.counts.items() if n == 0}
+        v = next(v for v in check.listed if "across the join" in v.note)
+        assert abs(v.t - timeline[1][0]) <= 1e-3 and abs(v.value) > v.limit
+        assert "deg/s³ beyond" in v.describe() and f"join at t = {timeline[1][0]:.4f} s" in v.describe()
 
 
 def invoke(cmd, *args):

@@ -43,16 +43,22 @@ def main(plan_file, output, plot_file, allow_violations, jobs, config_file, over
     summary = art.envelope.summary
     report = {"output": output, "wall_s": round(run["wall_s"], 3), **summary}
     failed = [r for r in results if r.verification.violations]
-    if failed and not allow_violations:
+    timeline = summary["timeline"]
+    if (failed or timeline["violations"]) and not allow_violations:
         if as_json:
             echo_json(report)
         first = "; ".join(f"{r.label}: {r.verification.violations} violations, first "
                           f"{r.verification.listed[0].describe()}" for r in failed[:5])
-        raise InfeasibleError(f"dense verification failed on {len(failed)} of {len(results)} pieces ({first}); "
+        if timeline["violations"]:
+            first += ("; " if first else "") + (f"whole timeline: {timeline['violations']} violations, first "
+                                                f"{timeline['first_violations'][0]}")
+        raise InfeasibleError(f"dense verification failed on {len(failed)} of {len(results)} pieces"
+                              f"{' and on the whole timeline' if timeline['violations'] else ''} ({first}); "
                               "nothing written (--allow-violations writes it anyway)")
     write_trajectory(output, art)
-    if failed:
-        warn("fp-smooth", f"{len(failed)} pieces have violations; written because of --allow-violations", quiet)
+    if failed or timeline["violations"]:
+        warn("fp-smooth", f"{len(failed)} pieces and {timeline['violations']} timeline samples have violations; "
+                          "written because of --allow-violations", quiet)
     if plot_file:
         from fpcell.motion.plot import plot_trajectory
         plot_trajectory(art, cell, plot_file)
@@ -71,4 +77,7 @@ def main(plan_file, output, plot_file, allow_violations, jobs, config_file, over
         for c in summary["transits"]:
             lines.append(f"  {c['id']}: {c['knots']} knots, {c['initial_time_s']:.3f} s scaled → {c['time_s']:.3f} s "
                          f"optimised ({c['timing']})")
+        if timeline["joins"]:
+            lines.append(f"  whole timeline: {timeline['joins']} joins at rest, jerk across them ≤ "
+                         f"{timeline['max_join_jerk_ratio']:.3f} of its limit, {timeline['violations']} violations")
         click.echo("\n".join(lines), err=output == "-")

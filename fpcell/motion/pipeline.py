@@ -1,10 +1,12 @@
 """fp-smooth as a library call: plan artefact + cell → the executable motion of every piece of
 the plan — each course (smoothed positioner profile, robot re-solved by IK) and each transit —
-timed by the jerk-limited seed-001 scheme from rest to rest, verified on dense samples, and the
-trajectory artefact with knots, dense samples and the TCP path in the part frame.
+timed by the jerk-limited seed-001 scheme from rest to rest with zero end accelerations, verified
+on dense samples piece by piece and then over the joined timeline, and the trajectory artefact
+with knots, dense samples and the TCP path in the part frame.
 
 A transit piece runs from the last knot of one course to the first knot of the next (shared
-knots, so the pieces join at rest); a course keeps its planned first and last state so that its
+knots, so the pieces join at rest, with v = a = 0: the acceleration is continuous through the
+join and the jerk bounded); a course keeps its planned first and last state so that its
 transits still end where they were planned and checked.
 """
 
@@ -25,9 +27,9 @@ from fpcell.graph.status import Status
 from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
 from fpcell.motion.config import SmoothConfig, smooth_config
 from fpcell.motion.profile import apply_profile, smooth_profile
-from fpcell.motion.spline import fit
+from fpcell.motion.spline import fit_at_rest
 from fpcell.motion.timing import JointLimits, TimingResult, joint_limits, retime, slowed
-from fpcell.motion.verification import Verification, tcp_in_part, verify_course
+from fpcell.motion.verification import TimelineCheck, Verification, tcp_in_part, verify_course, verify_timeline
 from fpcell.plan.config import plan_config
 
 KIND = "traj"
@@ -42,8 +44,9 @@ SLOW_MARGIN = 0.02      # relative extra slowing of a whole piece (the 1 ms samp
 
 @dataclass(frozen=True)
 class Piece:
-    """One rest-to-rest piece of a plan: knot indices ``index`` into the plan, ``course`` (index
-    into course_ids, −1 for a transit), ``joined``: it starts at the previous piece's last knot."""
+    """One piece of a plan, timed from rest to rest (v = a = 0 at both ends): knot indices
+    ``index`` into the plan, ``course`` (index into course_ids, −1 for a transit), ``joined``: it
+    starts at the previous piece's last knot."""
 
     index: np.ndarray
     course: int
@@ -100,7 +103,7 @@ def retime_piece(q: np.ndarray, t_plan: np.ndarray, chords: np.ndarray, caps: np
     floor = np.maximum(cfg.min_interval, chords / caps)
     h0 = np.maximum(np.diff(t_plan), floor)
     return retime(q / scale, scaled, h0, k_T=cfg.time_weight, k_J=cfg.jerk_weight, min_interval=floor,
-                  spacing=cfg.basis_spacing)
+                  spacing=cfg.basis_spacing, zero_end_acceleration=True)
 
 
 def smooth_piece(cell: Cell, cfg: SmoothConfig, gcfg, world, plan: TrajectoryArtefact, piece: Piece,
@@ -143,12 +146,13 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
     for _ in range(REPAIR_ROUNDS):
         chords = np.linalg.norm(np.diff(frames[:, :3, 3], axis=0), axis=1)
         timing = retime_piece(q, t, chords, caps / stretch, limits, cfg)
-        check = verify_course(cell, fit(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps, world_or_none)
+        check = verify_course(cell, fit_at_rest(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
+                              world_or_none)
         if before_stretch is not None and check.violations:
             # the stretched retiming still fails (its intervals pull on each other): instead run the
             # timing before the stretch uniformly slower — the same path, so only the speeds change
             timing = slowed(before_stretch[0], before_stretch[1] * (1 + SLOW_MARGIN), cfg.time_weight)
-            check = verify_course(cell, fit(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
+            check = verify_course(cell, fit_at_rest(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
                                   world_or_none)
             break
         samples = check.samples
@@ -211,8 +215,9 @@ def _smooth_one(k: int) -> PieceResult:
 def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, section: dict, source: str | SourceMap,
                      world=None, progress=None, jobs: int = 1) -> tuple[TrajectoryArtefact, list[PieceResult], dict]:
     """Smooth, retime and verify every piece of a plan. Returns the trajectory artefact (pieces
-    joined at rest; courses without a transit between them ``plan.course_gap_s`` apart), the
-    per-piece results and the run's figures (wall time is kept out of the artefact). ``jobs`` > 1
+    joined at rest; courses without a transit between them ``plan.course_gap_s`` apart; the joined
+    timeline verified too, `verify_timeline`, in the summary's ``timeline``), the per-piece results
+    and the run's figures (wall time is kept out of the artefact). ``jobs`` > 1
     handles the pieces in forked worker processes (each piece alone, so the same result)."""
     cfg = smooth_config(section, source)
     pcfg = plan_config(plan.envelope.config["plan"], PLAN_SOURCE)
@@ -237,17 +242,20 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
                 progress(f"{label} ({k + 1}/{len(cut)})")
             results.append(_smooth_one(k))
     _WORKER = ()
+    timeline = _timeline(results, pcfg.course_gap)
+    check = verify_timeline(cell, timeline, cfg.sample_period)
     wall = time.perf_counter() - t0
-    art = _artefact(cell, plan, results, pcfg.course_gap)
+    art = _artefact(cell, plan, results, timeline)
     courses = [r for r in results if r.piece.course >= 0]
     transits = [r for r in results if r.piece.course < 0]
     summary = {"cell": plan.envelope.summary["cell"], "courses": [_course_summary(r) for r in courses],
                "transits": [_transit_summary(r) for r in transits],
+               "timeline": _timeline_summary(check),
                "total_time_s": round(float(art.knots.t[-1]), 6),
                "course_time_s": round(float(sum(r.t[-1] for r in courses)), 6),
                "transit_time_s": round(float(sum(r.t[-1] for r in transits)), 6),
                "planned_time_s": round(float(plan.knots.t[-1]), 6),
-               "violations": int(sum(r.verification.violations for r in results))}
+               "violations": int(sum(r.verification.violations for r in results)) + check.violations}
     inputs = {"plan": plan_digest, "cell": cell.digest, "config": digest_json({"smooth": section})}
     config = {"smooth": section, **plan.envelope.config}
     art = _with_envelope(art, Envelope.new(KIND, SCHEMA, inputs, config, summary))
@@ -282,18 +290,37 @@ def _transit_summary(r: PieceResult) -> dict:
     return {"id": r.label, **_timing_summary(r), "max_tcp_speed_mm_s": round(1e3 * r.verification.max_tcp_speed, 3)}
 
 
-def _artefact(cell: Cell, plan: TrajectoryArtefact, results: list[PieceResult], gap: float) -> TrajectoryArtefact:
+def _timeline_summary(check: TimelineCheck) -> dict:
+    return {"samples": check.samples, "joins": check.joins,
+            "max_join_jerk_ratio": round(check.max_join_jerk_ratio, 6),
+            "max_join_acceleration_step": round(check.max_join_acceleration_step, 9),
+            "violations": check.violations, "violation_counts": {k: n for k, n in check.counts.items() if n},
+            "first_violations": [x.describe() for x in check.listed[:5]]}
+
+
+def _timeline(results: list[PieceResult], gap: float) -> list[tuple[float, object, bool]]:
+    """Per piece: its start in the trajectory (s; courses not joined by a transit ``gap`` s
+    apart), its spline (timed from 0) and whether it starts where the previous piece ends."""
+    out, offset = [], 0.0
+    for k, r in enumerate(results):
+        joined = bool(k) and r.piece.joined
+        if k and not joined:
+            offset += gap
+        out.append((offset, fit_at_rest(r.t, r.q), joined))
+        offset += r.t[-1]
+    return out
+
+
+def _artefact(cell: Cell, plan: TrajectoryArtefact, results: list[PieceResult], timeline) -> TrajectoryArtefact:
     """Knots and samples of all pieces in one series (a joined piece's first knot and sample, the
-    previous piece's last, once); per knot the course, task index, branch, task frame and profile
-    status; per sample its course (−1 on transits), jerk and TCP pose in the part frame. The
-    envelope is the plan's until ``_with_envelope``."""
+    previous piece's last, once) at their starts in ``timeline`` (`_timeline`); per knot the
+    course, task index, branch, task frame and profile status; per sample its course (−1 on
+    transits), jerk and TCP pose in the part frame. The knots are the plan's (and the added
+    ones), not the virtual knots of the splines. The envelope is the plan's until
+    ``_with_envelope``."""
     knots = {k: [] for k in ("t", "q", "qd", "qdd", "course", "task", "branch", "frames", "status")}
     samples = {k: [] for k in ("t", "q", "qd", "qdd", "jerk", "tcp", "course")}
-    offset = 0.0
-    for k, r in enumerate(results):
-        if k and not r.piece.joined:
-            offset += gap
-        spline = fit(r.t, r.q)
+    for k, (r, (offset, spline, _)) in enumerate(zip(results, timeline)):
         s = r.verification.samples
         first = 1 if r.piece.joined else 0
         m = len(r.t)
@@ -310,7 +337,6 @@ def _artefact(cell: Cell, plan: TrajectoryArtefact, results: list[PieceResult], 
             samples[name].append(getattr(s, name)[first:])
         samples["t"].append((offset + s.t)[first:])
         samples["course"].append(np.full(len(s.t) - first, r.piece.course))
-        offset += r.t[-1]
     cat = {name: np.concatenate(v) for name, v in knots.items()}
     dense = {name: np.concatenate(v) for name, v in samples.items()}
     return TrajectoryArtefact(

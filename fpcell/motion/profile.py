@@ -13,9 +13,9 @@ planned state, and the report says which and why.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import make_smoothing_spline
 
 from fpcell.cell.model import Cell
+from fpcell.core.smoothing_spline import smoothest_within
 from fpcell.graph.build import singular
 from fpcell.graph.config import GraphConfig
 from fpcell.graph.status import Status
@@ -23,9 +23,10 @@ from fpcell.kinematics.branches import within_limits
 from fpcell.plan.pipeline import exact_robot_joints
 
 POLY_DEGREE = 5
-SPLINE_MIN_POINTS = 5        # make_smoothing_spline needs at least this many knots
+SPLINE_MIN_POINTS = 5        # fewer knots are left as planned
 LAMBDA_RANGE = (-12.0, 12.0)  # log10 of the spline's smoothing weight, searched by bisection
 BISECTIONS = 20            # log10 λ to 24 / 2^20 ≈ 2e-5 (λ to 0.005 %)
+END_WEIGHT = 1e8           # weight of the planned first and last knot against 1 for the others
 
 
 def poly5(t: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -35,24 +36,16 @@ def poly5(t: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 def smoothing_spline(t: np.ndarray, q: np.ndarray, tolerance: float) -> np.ndarray:
-    """Per column of q (n, P): the smoothest cubic smoothing spline in t whose largest
-    departure from the column is at most ``tolerance`` (rad), evaluated at t. The weight λ of
-    ∫f''² is bisected on log10 λ (departure grows with λ); λ → 0 interpolates."""
+    """Per column of q (n, P): the smoothest cubic smoothing spline in t that keeps the column's
+    first and last value (to ~1e-8 rad: they weigh END_WEIGHT times the others, so the profile
+    bends into the planned ends instead of being pinned back with a kink) and departs from no
+    value by more than ``tolerance`` (rad), evaluated at t."""
     if len(t) < SPLINE_MIN_POINTS:
         return q.copy()
-    out = np.empty_like(q)
-    for a in range(q.shape[1]):
-        lo, hi = LAMBDA_RANGE
-        best = q[:, a]
-        for _ in range(BISECTIONS):
-            mid = 0.5 * (lo + hi)
-            fitted = make_smoothing_spline(t, q[:, a], lam=10.0 ** mid)(t)
-            if np.abs(fitted - q[:, a]).max() <= tolerance:
-                lo, best = mid, fitted
-            else:
-                hi = mid
-        out[:, a] = best
-    return out
+    w = np.ones(len(t))
+    w[[0, -1]] = END_WEIGHT
+    return np.stack([smoothest_within(t, q[:, a], tolerance, lambda g, y: np.abs(g - y), w=w, log_lam=LAMBDA_RANGE,
+                                      bisections=BISECTIONS)(t) for a in range(q.shape[1])], axis=1)
 
 
 def smooth_profile(t: np.ndarray, q_P: np.ndarray, method: str, tolerance: float) -> np.ndarray:

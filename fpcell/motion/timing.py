@@ -2,7 +2,10 @@
 
 Variables are the knot intervals h (n − 1,) s. Objective k_T·Σh_i + k_J·Σ_j ∫ jerk_j² dt; constraints:
 every interval's peak |velocity|, |acceleration|, |jerk| (closed form) within the joint limits and
-h_i ≥ min_interval_i. The trajectory is rest to rest.
+h_i ≥ min_interval_i. The trajectory is rest to rest: velocity 0 at both ends (`fit`), or with
+``zero_end_acceleration`` velocity and acceleration 0 (`fit_at_rest`: two virtual knots, the
+splits of the first and last interval, positions solved; the variables stay the given intervals,
+see `_Model`), so that pieces timed apart join without an acceleration step.
 
 1. Feasible start (seed §III.H): scaling every interval by λ divides velocities by λ, accelerations by
    λ², jerks by λ³, so h = λ·h0 with λ = max(λ1, λ2^½, λ3^⅓) (λ_k: worst peak-to-limit ratio of order
@@ -42,7 +45,9 @@ from scipy.linalg import solve_banded
 from scipy.optimize import linprog
 
 from fpcell.cell.model import Cell
-from fpcell.motion.spline import CubicSpline, fit, interval_peaks, jerk_integral, knot_accelerations, tridiagonal
+from fpcell.motion.spline import (CubicSpline, chord_points, fit, fit_at_rest, interval_peaks, jerk_integral,
+                                  knot_accelerations, rest_accelerations, rest_matrix, transposed, tridiagonal,
+                                  virtual_layout)
 
 VERIFY_DT = 1e-3  # s, dense-sample period of the verification
 VERIFY_RTOL = 1e-9  # a sample violates when |x| > limit·(1 + VERIFY_RTOL)
@@ -87,7 +92,8 @@ class TimingStatus(enum.Enum):
 class TimingResult:
     """Result of `retime`, n knots, J joints.
 
-    t: (n,) s knot times from 0; spline: the returned trajectory; initial_time: s, duration of the
+    t: (n,) s knot times from 0 (the given knots: ``spline.knot_t``); spline: the returned trajectory
+    (with its virtual knots when timed with zero end accelerations); initial_time: s, duration of the
     feasible scaled timing; optimised_time: s, duration of the returned timing; initial_objective,
     objective: k_T·Σh + k_J·Σ∫jerk² of the scaled and of the returned timing; iterations: LP
     steps of the optimiser; velocity_ratio, acceleration_ratio, jerk_ratio:
@@ -174,9 +180,22 @@ class _Model:
     (the interior knots), velocity at each interval's vertex clamped into the interval (where the
     acceleration crosses zero, else an end), acceleration at every knot, jerk on every interval. The
     objective is (k_T·Σh + k_J·Σ∫jerk²)/f0, f0 its value at c = 0.
+
+    still: the spline of `fit_at_rest` (zero end accelerations). Its N = n + 2 knots and n + 1
+    intervals H are what the rows and the sensitivities are written over: H_k = fraction_k·h_{i(k)},
+    so ∂H_k/∂c = H_k·B[i(k)] and the model runs on the basis B[i] (its rows repeated); the unknowns
+    of the linear system are z = (δp, M_1 … M_{N−2}, δp′) (see fpcell.motion.spline), the system
+    matrix K, and the velocity rows next to a virtual knot also depend on its position through the
+    chord slope d.
     """
 
-    def __init__(self, q, limits, h_start, basis, k_T, k_J):
+    def __init__(self, q, limits, h_start, basis, k_T, k_J, still=False):
+        self.still = still
+        self.real_y0, self.real_B = np.log(h_start), basis
+        if still:
+            interval, fraction, real = virtual_layout(len(q))
+            q = chord_points(q, interval, fraction, real)
+            h_start, basis = fraction * h_start[interval], basis[interval]
         self.q, self.dq, self.B = q, np.diff(q, axis=0), basis
         self.y0 = np.log(h_start)
         self.k_T, self.k_J, self.f0 = k_T, k_J, 1.0
@@ -201,8 +220,12 @@ class _Model:
             return self.f, self.g
         h = np.exp(self.y0 + self.B @ c)
         hc = h[:, None]
-        M = knot_accelerations(h, self.q, np.zeros(self.q.shape[1]), np.zeros(self.q.shape[1]))
-        d = self.dq / hc
+        if self.still:
+            M, q = rest_accelerations(h, self.q)
+            d = np.diff(q, axis=0) / hc
+        else:
+            M = knot_accelerations(h, self.q, np.zeros(self.q.shape[1]), np.zeros(self.q.shape[1]))
+            d = self.dq / hc
         Mi, Mj = M[:-1], M[1:]
         D = Mj - Mi
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -224,8 +247,19 @@ class _Model:
         self.g = -np.log(ratio) / self.order
         self.f = (self.k_T * h.sum() + self.k_J * (D**2 / hc).sum()) / self.f0
         self.h, self.M, self.d, self.D, self.s = h, M, d, D, s
+        self.real_h = np.exp(self.real_y0 + self.real_B @ c)
         self._c = c.copy()
         return self.f, self.g
+
+    def _solve(self, h, rhs, transpose=False):
+        """K⁻¹·rhs (or K⁻ᵀ·rhs) for rhs (N, k): A's tridiagonal system, or the still spline's
+        banded K = (K·S)·S⁻¹ (`rest_matrix`)."""
+        if not self.still:
+            return solve_banded((1, 1), tridiagonal(h), rhs, check_finite=False)  # A is symmetric
+        ab, scale = rest_matrix(h)
+        if transpose:
+            return solve_banded((2, 2), transposed(ab), scale[:, None] * rhs, check_finite=False)
+        return scale[:, None] * solve_banded((2, 2), ab, rhs, check_finite=False)
 
     def gradients(self, c, rows):
         """(∂f/∂c (K,), ∂g[rows]/∂c as a sparse (rows, K) array) at c.
@@ -235,17 +269,23 @@ class _Model:
         windows of influence do not overlap (a column moves M only on its support ± REACH knots, the
         inverse of the diagonally dominant A decaying at least like 2^−distance), solved together,
         and each row reads its column of each group from the owner table.
+
+        Still spline: the same residual derivatives (with the solved virtual positions in d and
+        M_0 = M_{N−1} = 0) give ∂z/∂c through K; rows 0 and N − 1 of it are the virtual positions'
+        sensitivities, which enter the velocity rows of the intervals next to them through
+        ∂d_i/∂q_{i+1} = 1/h_i and ∂d_i/∂q_i = −1/h_i.
         """
         self.state(c)
         h, M, d, D, s = self.h, self.M, self.d, self.D, self.s
         hc = h[:, None]
         Mi, Mj = M[:-1], M[1:]
-        ab = tridiagonal(h)
         R0, R1 = -6 * d / hc - (2 * Mi + Mj), 6 * d / hc - (Mi + 2 * Mj)  # ∂(6r − A·M)/∂h_i, knots i, i + 1
         gM = np.zeros_like(M)
         gM[:-1] -= 2 * self.k_J * D / hc
         gM[1:] += 2 * self.k_J * D / hc
-        adj = solve_banded((1, 1), ab, gM, check_finite=False)
+        if self.still:
+            gM[[0, -1]] = 0.0  # M_0 = M_{N−1} = 0 are fixed; z_0, z_{N−1} are positions, not in f
+        adj = self._solve(h, gM, transpose=True)
         df_dh = self.k_T - self.k_J * (D**2).sum(1) / h**2 + (adj[:-1] * R0 + adj[1:] * R1).sum(1)
         df = (df_dh * h) @ self.B
 
@@ -255,7 +295,10 @@ class _Model:
         RHS = np.zeros((n, G, J))
         RHS[:-1] += HBg[:, :, None] * R0[:, None, :]
         RHS[1:] += HBg[:, :, None] * R1[:, None, :]
-        S = solve_banded((1, 1), ab, RHS.reshape(n, -1), check_finite=False).reshape(n, G, J)
+        S = self._solve(h, RHS.reshape(n, -1)).reshape(n, G, J)
+        if self.still:
+            S_first, S_last = S[0].copy(), S[-1].copy()  # (G, J): ∂ of the virtual positions
+            S[[0, -1]] = 0.0  # the end accelerations stay 0
 
         kind, i, j = self.kind[rows], self.idx[rows], self.joint[rows]
         vel, acc, jrk = kind <= 1, kind == 2, kind == 3
@@ -271,6 +314,10 @@ class _Model:
         col = self.owner[knot]  # (rows, G), −1 where no column of the group reaches the knot
         B_h = np.where(col >= 0, self.B[ii[:, None], np.maximum(col, 0)], 0.0) * hi[:, None]
         dx = a_h[:, None] * B_h + a_1[:, None] * S[knot, :, j] + a_2[:, None] * S[np.where(acc, i, ii + 1), :, j]
+        if self.still:  # velocity rows through d_i on the intervals next to the virtual knots 1 and N − 2
+            first = np.where(vel, ((ii == 0).astype(float) - (ii == 1)) / hi, 0.0)
+            last = np.where(vel, ((ii == n - 3).astype(float) - (ii == n - 2)) / hi, 0.0)
+            dx += first[:, None] * S_first[:, j].T + last[:, None] * S_last[:, j].T
         live = self.live[rows]
         scale = np.where(live, -1 / (self.order[rows] * np.where(live, self.x[rows], 1.0)), 0.0)
         keep = col >= 0
@@ -280,7 +327,7 @@ class _Model:
         return df / self.f0, jac
 
 
-def _optimise(h, q, limits, lo, k_T, k_J, basis, max_iterations, rtol):
+def _optimise(h, q, limits, lo, k_T, k_J, basis, max_iterations, rtol, still=False):
     """Trust-region sequential linear programming over the coefficients c of `basis` (m, K), from the
     feasible intervals h (m,) s with lower bounds lo (m,) s; returns (h, LP steps).
 
@@ -293,9 +340,9 @@ def _optimise(h, q, limits, lo, k_T, k_J, basis, max_iterations, rtol):
     coefficient (the basis is a partition of unity, so this scales every interval by e^t and adds t to
     every g), and accepted if it lowers f. Δ doubles (up to MAX_STEP) after a good full-length step
     and halves below the step after a poor one; the loop ends when the LP predicts a relative gain
-    below rtol.
+    below rtol. still: the spline of `fit_at_rest`.
     """
-    model = _Model(q, limits, h, basis, k_T, k_J)
+    model = _Model(q, limits, h, basis, k_T, k_J, still)
     K = basis.shape[1]
     lo_gap = np.log(h / lo)  # ≥ 0; the bound is B·c ≥ −lo_gap
     c = np.zeros(K)
@@ -338,7 +385,7 @@ def _optimise(h, q, limits, lo, k_T, k_J, basis, max_iterations, rtol):
         elif actual < 0.1 * predicted:
             radius = step / 2
     model.state(c)
-    return np.maximum(model.h, lo), iterations
+    return np.maximum(model.real_h, lo), iterations
 
 
 def slowed(result: TimingResult, factor: float, k_T: float) -> TimingResult:
@@ -347,19 +394,23 @@ def slowed(result: TimingResult, factor: float, k_T: float) -> TimingResult:
     and its jerk term ÷ factor⁵ (k_T: its time weight)."""
     t = result.t * factor
     time_term = k_T * result.optimised_time
+    spline = (fit if result.spline.real is None else fit_at_rest)(t, result.spline.knot_q)
     return dataclasses.replace(
-        result, t=t, spline=fit(t, result.spline.q), optimised_time=float(t[-1]),
+        result, t=t, spline=spline, optimised_time=float(t[-1]),
         objective=time_term * factor + (result.objective - time_term) / factor ** 5,
         velocity_ratio=result.velocity_ratio / factor, acceleration_ratio=result.acceleration_ratio / factor ** 2,
         jerk_ratio=result.jerk_ratio / factor ** 3)
 
 
-def _objective(h, q, k_T, k_J):
-    """k_T·Σh + k_J·Σ∫jerk² of the rest-to-rest spline through q with intervals h (s)."""
-    return k_T * h.sum() + k_J * jerk_integral(fit(np.concatenate([[0.0], np.cumsum(h)]), q)).sum()
+def _objective(h, q, k_T, k_J, still=False):
+    """k_T·Σh + k_J·Σ∫jerk² of the rest-to-rest spline through q with intervals h (s) (still:
+    `fit_at_rest`'s)."""
+    spline = (fit_at_rest if still else fit)(np.concatenate([[0.0], np.cumsum(h)]), q)
+    return k_T * h.sum() + k_J * jerk_integral(spline).sum()
 
 
-def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, spacing=(30, 10), max_iterations=100, rtol=1e-4):
+def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, spacing=(30, 10), max_iterations=100, rtol=1e-4,
+           zero_end_acceleration=False):
     """Time-jerk optimal knot times of a rest-to-rest clamped cubic spline through q.
 
     q: (n, J) rad knots, n ≥ 2; limits: JointLimits; h0: (n − 1,) s > 0 initial intervals (only their
@@ -368,7 +419,9 @@ def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, spacing=(30, 10),
     a scalar or (n − 1,) per interval (e.g. chord length / lay-down speed), default 1e-3 s;
     spacing: intervals per basis coefficient of log h, one optimisation per entry, coarse to fine
     (smaller: finer and slower); max_iterations, rtol: per level, stop after max_iterations LP steps or
-    when a step is predicted to gain less than rtol (relative).
+    when a step is predicted to gain less than rtol (relative); zero_end_acceleration: the spline of
+    `fit_at_rest` (velocity and acceleration 0 at both ends, two virtual knots; the limits hold on
+    its every interval), else `fit`'s (velocity 0 only, the acceleration steps at the ends).
     """
     q = np.ascontiguousarray(q, dtype=np.float64)
     h0 = np.ascontiguousarray(h0, dtype=np.float64)
@@ -383,8 +436,10 @@ def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, spacing=(30, 10),
     if not (lo > 0).all():
         raise ValueError("retime: min_interval must be > 0, a scalar or one value per interval")
 
+    still = bool(zero_end_acceleration)
+
     def spline_of(h):
-        return fit(np.concatenate([[0.0], np.cumsum(h)]), q)
+        return (fit_at_rest if still else fit)(np.concatenate([[0.0], np.cumsum(h)]), q)
 
     h_scaled = h0 * max(scale_factor(peak_ratios(spline_of(h0), limits)) * (1 + MARGIN), (lo / h0).max())
     initial = spline_of(h_scaled)
@@ -395,7 +450,7 @@ def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, spacing=(30, 10),
         if basis.shape[1] in sizes:  # the identity again, on a short path
             continue
         sizes.add(basis.shape[1])
-        h, steps = _optimise(h, q, limits, lo, k_T, k_J, basis, max_iterations, rtol)
+        h, steps = _optimise(h, q, limits, lo, k_T, k_J, basis, max_iterations, rtol, still)
         iterations += steps
     lam = scale_factor(peak_ratios(spline_of(h), limits))
     if lam > 1:
@@ -407,10 +462,10 @@ def retime(q, limits, h0, k_T=1.0, k_J=0.0, min_interval=None, spacing=(30, 10),
         spline, status = initial, TimingStatus.SCALED_FALLBACK
         violations = verify(spline, limits)
     ratios = peak_ratios(spline, limits)
-    return TimingResult(t=spline.t, spline=spline, initial_time=initial.duration,
+    return TimingResult(t=spline.knot_t, spline=spline, initial_time=initial.duration,
                         optimised_time=spline.duration,
-                        initial_objective=_objective(np.diff(initial.t), q, k_T, k_J),
-                        objective=_objective(np.diff(spline.t), q, k_T, k_J),
+                        initial_objective=_objective(np.diff(initial.knot_t), q, k_T, k_J, still),
+                        objective=_objective(np.diff(spline.knot_t), q, k_T, k_J, still),
                         iterations=iterations,
                         velocity_ratio=float(ratios[0]), acceleration_ratio=float(ratios[1]),
                         jerk_ratio=float(ratios[2]), violations=violations, status=status)
