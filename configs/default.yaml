@@ -55,7 +55,7 @@ smooth:                         # fp-smooth: positioner-profile smoothing, jerk-
     min_interval_s: 0.001       # shortest knot interval
     basis_spacing: [30, 10, 5]  # passes of the optimiser: knots per coefficient of log h (finer = slower, shorter)
   verify:                       # dense verification of the final trajectory (always on)
-    sample_period_s: 0.001
+    sample_period_s: 0.001      # s, > 0 and <= 0.004 (between the knots too, not only at them)
     path_tolerance_mm: 0.5      # TCP position off the course polyline between task points
     angle_tolerance_deg: 1.0    # TCP orientation off the interpolated task frame
     collision: true             # check every sample against the cell's collision model

@@ -61,7 +61,11 @@ def test_golden_and_round_trip(inputs, tmp_path, cell, dialect, mode):
     assert rb.identifiers and all(len(s) <= limit for s in rb.identifiers)
     assert all(len(line) <= LINE_LIMIT for text in files.values() for line in text.split("\n"))
     assert all("\r" not in text and text.endswith("\n") for text in files.values())
-    assert report["checks_passed"][-1] == ("configuration → planned branch" if mode == "cartesian" else "times")
+    checks = report["checks_passed"]
+    assert "times" in checks and ("configuration → planned branch" in checks) == (mode == "cartesian")
+    assert any(c.startswith("collisions on the path") for c in checks)
+    assert report["gate"]["samples"] > 14.0 / report["gate"]["sample_period_s"]
+    assert 0 < report["gate"]["peak_ratio"]["acceleration"] < 1
 
 
 def test_controller_values_invert():
@@ -71,8 +75,8 @@ def test_controller_values_invert():
                   offset=np.radians([0, 90, 0, 0, 0, 180.0]))
     coupled = replace(c, controller=ctl)
     v = to_controller(coupled, q)
-    assert v[0, 1] == pytest.approx(-5 + 90) and v[0, 5] == pytest.approx(35 + 180)
-    assert v[0, 2] == pytest.approx(15 + (-5 + 90))  # rax_3 = (sign·q3 + o3) + (sign·q2 + o2)
+    assert v[0, 1] == pytest.approx(15 + 90) and v[0, 5] == pytest.approx(35 + 180)
+    assert v[0, 2] == pytest.approx(15 + (15 + 90))  # rax_3 = (sign·q3 + o3) + (sign·q2 + o2)
     assert np.allclose(from_controller(coupled, v), q)
 
 

@@ -7,6 +7,7 @@ import numpy as np
 from fpcell.core.fields import Fields, SourceMap
 
 PROFILE_METHODS = ("spline", "poly5", "none")
+MAX_SAMPLE_PERIOD = 0.004  # s: the dense verification samples at least every 4 ms (not only at the knots)
 
 
 @dataclass(frozen=True)
@@ -33,10 +34,13 @@ def smooth_config(section: dict, source: str | SourceMap) -> SmoothConfig:
         jerk_weight=timing.number("jerk_weight", nonnegative=True),
         min_interval=timing.number("min_interval_s", positive=True),
         basis_spacing=_spacing(timing),
-        sample_period=verify.number("sample_period_s", positive=True),
+        sample_period=verify.number("sample_period_s"),
         path_tolerance=verify.number("path_tolerance_mm", positive=True) * 1e-3,
         angle_tolerance=np.radians(verify.number("angle_tolerance_deg", positive=True)),
         collision=verify.boolean("collision"))
+    if not 0 < cfg.sample_period <= MAX_SAMPLE_PERIOD:
+        verify.fail(f"expected a period > 0 and <= {MAX_SAMPLE_PERIOD:g} s (the dense samples between the knots), "
+                    f"got {cfg.sample_period:g}", "sample_period_s")
     for sub in (profile, timing, verify, f):
         sub.done()
     return cfg

@@ -23,8 +23,9 @@ from fpcell.post.program import Program, build_program
 from fpcell.post.rapid import write_rapid
 from fpcell.post.rapid_reader import read_rapid
 from fpcell.post.readback import ReadError
+from fpcell.post.safety import GATE_PERIOD_S, SafetyResult, check_commanded
 from fpcell.post.text import external_slots
-from fpcell.post.verify import verify
+from fpcell.post.verify import GateResult, verify
 from fpcell.config import stage_section
 
 EXTENSIONS = {Dialect.RAPID: (".mod",), Dialect.KRL: (".src", ".dat")}
@@ -57,6 +58,42 @@ def read_input(path: str) -> tuple[TrajectoryArtefact, str, Cell]:
     return art, digest, cell
 
 
+def refuse_recorded_violations(art: TrajectoryArtefact, name: str) -> None:
+    """InfeasibleError (exit 5) when the producer recorded violations in the envelope summary
+    (fp-smooth ``--allow-violations``): the total, the timeline's, any course's or transit's count.
+    A count that is not a whole number ≥ 0 is a corrupt summary (ArtefactError, exit 4). fp-post has
+    no ``--allow-violations``: it never writes a program of such a trajectory."""
+    summary = art.envelope.summary
+
+    def count(value, key: str) -> int:
+        if value is None:
+            return 0
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise ArtefactError(f"{name}: envelope summary {key} = {value!r} is not a violation count; "
+                                "re-run fp-smooth")
+        return value
+
+    found = []
+    total = count(summary.get("violations"), "violations")
+    timeline = summary.get("timeline")
+    if isinstance(timeline, dict) and count(timeline.get("violations"), "timeline.violations"):
+        found.append(("whole timeline", timeline))
+    for section in ("courses", "transits"):
+        entries = summary.get(section)
+        for k, entry in enumerate(entries if isinstance(entries, list) else []):
+            if isinstance(entry, dict) and count(entry.get("violations"), f"{section}[{k}].violations"):
+                found.append((str(entry.get("id", f"{section}[{k}]")), entry))
+    if total or found:
+        listed = "; ".join(f"{where}: {entry['violations']} violations"
+                           + (f", first {entry['first_violations'][0]}" if entry.get("first_violations") else "")
+                           for where, entry in found[:3])
+        raise InfeasibleError(
+            f"{name}: the trajectory records {total or sum(e['violations'] for _, e in found)} violations of the "
+            f"limits, tolerances or collision checks (written by fp-smooth --allow-violations)"
+            + (f": {listed}" if listed else "") + "; fp-post writes no program of it (it has no "
+            "--allow-violations): remove the cause and re-run fp-smooth; nothing written")
+
+
 def header(cell: Cell, dialect: Dialect, mode: Mode, traj_digest: str, config_digest: str,
            course_ids: tuple[str, ...]) -> tuple[str, ...]:
     """Provenance comment lines (ASCII, no dates)."""
@@ -77,6 +114,7 @@ def post(traj_path: str, dialect: Dialect, outdir: str, mode: Mode | None = None
         raise UsageError("-o -: a program is a folder of files, not a stream; give a directory")
     t0 = time.perf_counter()
     art, traj_digest, cell = read_input(traj_path)
+    refuse_recorded_violations(art, display_name(traj_path))
     section, sources = stage_section("post", config_file, cell, overrides)
     cfg = post_config(section, sources)
     if mode is not None:
@@ -87,17 +125,19 @@ def post(traj_path: str, dialect: Dialect, outdir: str, mode: Mode | None = None
     head = header(cell, dialect, cfg.mode, traj_digest, digest_json({"post": section}), art.course_ids)
     program = build_program(cell, art, cfg, cfg.mode is Mode.CARTESIAN, head)
     files = _write(cell, program, cfg, dialect)
+    from fpcell.cell.collision import CollisionWorld
+    world = CollisionWorld(cell)
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f".{target.name}.", dir=target.parent) as tmp:
         for name, text in files.items():
             (Path(tmp) / name).write_bytes(text.encode("ascii"))
         written = {name: (Path(tmp) / name).read_bytes().decode("ascii") for name in files}
-        gate = _gate(cell, program, cfg, dialect, written)
+        gate, safety = _gate(cell, program, cfg, dialect, written, world)
         if gate.failures:
             raise InfeasibleError(f"verification failed, nothing written to {outdir}: " + "; ".join(gate.failures[:4])
                                   + (f"; and {len(gate.failures) - 4} more" if len(gate.failures) > 4 else ""))
         _move_in(Path(tmp), target, files, cfg.program_name, dialect)
-    return _report(art, cell, program, dialect, cfg, files, gate, outdir, time.perf_counter() - t0)
+    return _report(art, cell, program, dialect, cfg, files, gate, safety, outdir, time.perf_counter() - t0)
 
 
 def _write(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect) -> dict[str, str]:
@@ -106,13 +146,21 @@ def _write(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect) -> d
     return write_krl(cell, program, cfg)
 
 
-def _gate(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, files: dict[str, str]):
+def _gate(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, files: dict[str, str],
+          world) -> tuple[GateResult, SafetyResult]:
+    """Read the files back; check they are the planned program (``verify``) and that the motion they
+    command is within the joint limits and collision-free (``check_commanded``). The result's
+    failures are both halves'."""
     slots = external_slots(cell)
     try:
         rb = (read_rapid if dialect is Dialect.RAPID else read_krl)(files, program.name, slots)
     except ReadError as e:
         raise InfeasibleError(f"verification failed, nothing written: reading the program back: {e}") from None
-    return verify(cell, program, cfg, dialect, files, rb)
+    gate = verify(cell, program, cfg, dialect, files, rb)
+    t0 = time.perf_counter()
+    safety = check_commanded(cell, program, rb, gate.q, world)
+    safety = replace(safety, wall_s=time.perf_counter() - t0)
+    return replace(gate, failures=gate.failures + safety.failures, checks=gate.checks + safety.checks), safety
 
 
 def _move_in(tmp: Path, target: Path, files: dict[str, str], stem: str, dialect: Dialect) -> None:
@@ -127,7 +175,7 @@ def _move_in(tmp: Path, target: Path, files: dict[str, str], stem: str, dialect:
         os.replace(tmp / name, target / name)
 
 
-def _report(art, cell, program, dialect, cfg, files, gate, outdir, wall) -> dict:
+def _report(art, cell, program, dialect, cfg, files, gate, safety, outdir, wall) -> dict:
     lines = {name: text.count("\n") for name, text in files.items()}
     return {
         "output": str(outdir), "dialect": dialect.value, "mode": cfg.mode.value, "cell": cell.reference,
@@ -139,5 +187,9 @@ def _report(art, cell, program, dialect, cfg, files, gate, outdir, wall) -> dict
         "cycle_time_s": round(program.cycle_time, 6),
         "max_joint_error_deg": float(f"{gate.max_joint_error_deg:.3g}"),
         "max_time_error_s": float(f"{gate.max_time_error_s:.3g}"),
-        "checks_passed": list(gate.checks), "wall_s": round(wall, 3),
+        "checks_passed": list(gate.checks),
+        "gate": {"sample_period_s": GATE_PERIOD_S, "samples": safety.samples,
+                 "peak_ratio": {k: round(v, 6) for k, v in safety.peak_ratio.items()},
+                 "wall_s": round(safety.wall_s, 3)},
+        "wall_s": round(wall, 3),
     }

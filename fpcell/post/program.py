@@ -55,8 +55,11 @@ def build_program(cell: Cell, art: TrajectoryArtefact, cfg: PostConfig, cartesia
     stops are closer than ``cfg.min_segment``."""
     stops = _stops(art)
     t, fine, course = _resample(art, stops, cfg)
-    q = _evaluate(art.samples, t)
     exact = np.isin(t, art.knots.t)
+    # the controller reaches a point at its rounded time, so the joints are taken there (an exact
+    # stop keeps its knot's time and state: the robot stands there, the rounding moves nothing)
+    t = np.where(exact, t, t[0] + np.round(t - t[0], cfg.decimals.time))
+    q = _evaluate(art.samples, t)
     q[exact] = art.knots.q[np.searchsorted(art.knots.t, t[exact])]
     branch = np.asarray(art.point_data["branch"])[np.clip(np.searchsorted(art.knots.t, t, "right") - 1,
                                                           0, art.knots.n - 1)]

@@ -14,14 +14,17 @@ from fpcell.io.trajectory import JointSeries, TrajectoryArtefact
 from fpcell.kinematics.branches import wrap
 
 # Waypoints per reference cell (controller = model for both): (approach, course start, course
-# end), robot joints then positioner axes, deg. One IK branch throughout, away from singularities.
+# end), robot joints then positioner axes, deg. One IK branch throughout, away from singularities,
+# and clear of the part and the cell by the cell's collision model (CollisionWorld), with a few
+# degrees to spare: the fp-post gate checks collisions on the program's motion too. A +20° bump on
+# joint 3 in the middle of a course puts the head into the part (tests/test_gate.py).
 WAYPOINTS_DEG = {
-    "kr210-liner": ([-25, -85, 105, 25, 35, -35, -10],
-                    [-20, -80, 100, 20, 40, -30, 0],
-                    [20, -60, 80, -20, 60, 30, 120]),
-    "irb6700-mold": ([-25, 5, 15, 25, 45, -35, -5, -10],
-                     [-20, 10, 10, 20, 50, -30, 0, 0],
-                     [20, 30, -10, -20, 70, 30, 30, 90]),
+    "kr210-liner": ([-25, -105, 95, 25, 35, -35, -10],
+                    [-20, -100, 90, 20, 40, -30, 0],
+                    [20, -80, 70, -20, 60, 30, 120]),
+    "irb6700-mold": ([-25, -15, 15, 25, 45, -35, -5, -10],
+                     [-20, -10, 10, 20, 50, -30, 0, 0],
+                     [20, 10, -10, -20, 70, 30, 30, 90]),
 }
 SAMPLE_S = 1e-3
 

@@ -1,11 +1,11 @@
-"""The verification gate: the written program, read back, must be the planned motion.
+"""The verification gate, first half: the written program, read back, must be the planned motion.
 
 Checks, each with the first offending point in its message: file rules (identifier and line
 lengths, ``\\n`` endings), the same points, stops and signals as the program model; joint
-values equal to the input within the output rounding; every point inside the joint limits;
-implied joint velocities (step / motion time) within the limits, allowing for the rounding;
-times equal within rounding; in Cartesian mode IK of every target with its written confdata or
-Status/Turn lands on the planned branch and joints.
+values equal to the input within the output rounding; times equal within rounding; in Cartesian
+mode IK of every target with its written confdata or Status/Turn lands on the planned branch and
+joints. The second half, ``fpcell.post.safety``, checks the motion the read-back program commands
+against the joint limits and the cell's collision model.
 """
 
 from dataclasses import dataclass
@@ -92,25 +92,9 @@ def verify(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, file
                      f"(rounding {rounding[j] * scale[j]:.3g} {unit[j]})")
     q_err[joint_pts] = err[joint_pts].max(axis=1) if joint_pts.any() else 0.0
 
-    lo = np.concatenate([cell.robot.limits.lower, cell.positioner.limits.lower])
-    hi = np.concatenate([cell.robot.limits.upper, cell.positioner.limits.upper])
-    vmax = np.concatenate([cell.robot.limits.velocity, cell.positioner.limits.velocity])
-    out = ~((q >= lo - 1e-12) & (q <= hi + 1e-12))
-    if out.any():
-        i, j = np.argwhere(out)[0]
-        fails.append(f"{where(i)}: {names[j]} = {q[i, j] * scale[j]:.4f} {unit[j]} outside its limits "
-                     f"{lo[j] * scale[j]:g}..{hi[j] * scale[j]:g} {unit[j]} ({out.any(axis=1).sum()} points)")
     t_tol = 0.5 * 10.0 ** -d.time + 1e-9
     if (rb.dt[1:] <= 0).any():
         fails.append(f"{where(1 + int(np.argmax(rb.dt[1:] <= 0)))}: motion without a positive time")
-    else:
-        step = np.maximum(np.abs(np.diff(q, axis=0)) - 2 * rounding, 0.0)
-        speed = step / (rb.dt[1:, None] - t_tol)
-        fast = speed > vmax * (1 + 1e-9)
-        if fast.any():
-            i, j = np.argwhere(fast)[0]
-            fails.append(f"{where(i + 1)}: {names[j]} moves at {speed[i, j] * scale[j]:.3f} {unit[j]}/s, above its "
-                         f"limit {vmax[j] * scale[j]:g} {unit[j]}/s ({fast.any(axis=1).sum()} motions)")
     t_err = np.abs(np.cumsum(rb.dt) - (program.t - program.t[0]))
     if t_err.max() > t_tol:
         i = int(np.argmax(t_err))
@@ -125,6 +109,6 @@ def verify(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, file
         fails.append(f"signals read back differ from the configured course start/end events "
                      f"({len(rb.signals)} read, {len(expected)} expected)")
     checks = ("identifiers and lines", "points, stops and signals", "joints equal to the input",
-              "joint limits", "joint velocities", "times") + (("configuration → planned branch",) if cart.any() else ())
+              "times") + (("configuration → planned branch",) if cart.any() else ())
     return GateResult(q, tuple(fails), checks, float(np.degrees(q_err.max())), float(t_err.max()),
                       int((rb.fine & ~program.fine).sum()))
