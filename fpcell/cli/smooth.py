@@ -73,11 +73,21 @@ def main(plan_file, output, plot_file, allow_violations, jobs, config_file, over
             angle = "" if c["max_angle_deviation_deg"] is None else f", {c['max_angle_deviation_deg']:.3f}°"
             lines.append(f"  {c['id']}: {c['knots']} knots, {c['initial_time_s']:.3f} s scaled → {c['time_s']:.3f} s "
                          f"optimised ({c['timing']}), profile {c['profile']}, path deviation "
-                         f"{c['max_path_deviation_mm']:.3f} mm{angle}, lay-down ≤ {c['max_lay_down_speed_mm_s']:.0f} mm/s")
+                         f"{c['max_path_deviation_mm']:.3f} mm{angle}, lay-down ≤ {c['max_lay_down_speed_mm_s']:.0f} mm/s; "
+                         + certificate_line(c["certificate"]))
         for c in summary["transits"]:
             lines.append(f"  {c['id']}: {c['knots']} knots, {c['initial_time_s']:.3f} s scaled → {c['time_s']:.3f} s "
-                         f"optimised ({c['timing']})")
+                         f"optimised ({c['timing']}); " + certificate_line(c["certificate"]))
+        lines.append("  whole trajectory: " + certificate_line(summary["certificate"]))
         if timeline["joins"]:
             lines.append(f"  whole timeline: {timeline['joins']} joins at rest, jerk across them ≤ "
                          f"{timeline['max_join_jerk_ratio']:.3f} of its limit, {timeline['violations']} violations")
         click.echo("\n".join(lines), err=output == "-")
+
+
+def certificate_line(c: dict) -> str:
+    """One line of a cycle-time certificate (`fpcell.motion.certificate`)."""
+    binds = ", ".join(f"{b['joint']} {b['limit']} {100 * b['share']:.0f} %" for b in c["binds"]) or "nothing"
+    to_plan = "" if c["ratio_to_plan"] is None else f", {c['ratio_to_plan']:.2f}× the plan's {c['planned_s']:.3f} s"
+    return (f"{c['ratio']:.2f}× its velocity bound {c['lower_bound_s']:.3f} s{to_plan}; "
+            f"samples at ≥ 95 % of a limit: {binds}")

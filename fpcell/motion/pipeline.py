@@ -25,6 +25,7 @@ from fpcell.graph.build import T_TASK_TCP
 from fpcell.graph.config import graph_config
 from fpcell.graph.status import Status
 from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
+from fpcell.motion.certificate import Certificate, certify, combined, interval_bounds
 from fpcell.motion.config import SmoothConfig, smooth_config
 from fpcell.motion.profile import apply_profile, smooth_profile
 from fpcell.motion.spline import fit_at_rest
@@ -60,7 +61,7 @@ class PieceResult:
     asked, else why the planned state was kept), task index (−1 off the path), task frame (on a
     transit the TCP's frame), IK branch and TCP speed cap of the interval into it (m/s); the
     positioner departure (P,) rad; the timing result (of the joint-scaled problem), the
-    verification and the planned duration (s)."""
+    verification, the planned duration (s) and the cycle-time certificate."""
 
     label: str
     piece: Piece
@@ -75,6 +76,7 @@ class PieceResult:
     timing: TimingResult
     verification: Verification
     planned_time: float
+    certificate: Certificate
 
 
 def pieces(plan: TrajectoryArtefact) -> list[Piece]:
@@ -91,9 +93,11 @@ def pieces(plan: TrajectoryArtefact) -> list[Piece]:
     return out
 
 
-def retime_piece(q: np.ndarray, t_plan: np.ndarray, chords: np.ndarray, caps: np.ndarray, limits: JointLimits,
+def retime_piece(q: np.ndarray, chords: np.ndarray, caps: np.ndarray, limits: JointLimits,
                  cfg: SmoothConfig) -> TimingResult:
-    """Seed-001 timing of knots q (n, J) rad, started from the plan's proportions t_plan (n,) s.
+    """Seed-001 timing of knots q (n, J) rad, started from the proportions of the velocity bound
+    (`interval_bounds`: what the joint velocity limits and the TCP caps alone allow per interval;
+    the plan's own times carry its lattice's noise, which the optimiser cannot smooth out).
 
     The jerk term is normalised (each joint divided by its jerk limit, so k_J is dimensionless);
     every interval is at least max(min_interval, chord / cap), chords (n − 1,) m, caps (n − 1,) m/s.
@@ -101,7 +105,7 @@ def retime_piece(q: np.ndarray, t_plan: np.ndarray, chords: np.ndarray, caps: np
     scale = np.where(np.isfinite(limits.jerk), limits.jerk, 1.0)
     scaled = JointLimits(limits.velocity / scale, limits.acceleration / scale, limits.jerk / scale)
     floor = np.maximum(cfg.min_interval, chords / caps)
-    h0 = np.maximum(np.diff(t_plan), floor)
+    h0 = np.maximum(interval_bounds(q, chords, caps, limits.velocity), floor)
     return retime(q / scale, scaled, h0, k_T=cfg.time_weight, k_J=cfg.jerk_weight, min_interval=floor,
                   spacing=cfg.basis_spacing, zero_end_acceleration=True)
 
@@ -145,7 +149,7 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
     before_stretch = None  # (timing, its worst TCP speed ratio) of the round before the stretch
     for _ in range(REPAIR_ROUNDS):
         chords = np.linalg.norm(np.diff(frames[:, :3, 3], axis=0), axis=1)
-        timing = retime_piece(q, t, chords, caps / stretch, limits, cfg)
+        timing = retime_piece(q, chords, caps / stretch, limits, cfg)
         check = verify_course(cell, fit_at_rest(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
                               world_or_none)
         if before_stretch is not None and check.violations:
@@ -180,8 +184,11 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
             stretch = np.insert(stretch, at, stretch[hit])
         else:
             break
+    chords = np.linalg.norm(np.diff(frames[:, :3, 3], axis=0), axis=1)
+    planned = float(t[-1] - t[0])
+    certificate = certify(check.samples, timing.t, q, chords, caps, limits, cell.joint_names, planned)
     return PieceResult(label, piece, timing.t, q, method, status, task, frames, branch, departure, timing, check,
-                       float(t[-1] - t[0]))
+                       planned, certificate)
 
 
 def _middle_knots(cell, gcfg, world, frames, q, branch, intervals, on_path: bool):
@@ -251,6 +258,8 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     summary = {"cell": plan.envelope.summary["cell"], "courses": [_course_summary(r) for r in courses],
                "transits": [_transit_summary(r) for r in transits],
                "timeline": _timeline_summary(check),
+               "certificate": combined([r.certificate for r in results], _gaps(timeline),
+                                       float(plan.knots.t[-1])).summary(),
                "total_time_s": round(float(art.knots.t[-1]), 6),
                "course_time_s": round(float(sum(r.t[-1] for r in courses)), 6),
                "transit_time_s": round(float(sum(r.t[-1] for r in transits)), 6),
@@ -269,6 +278,7 @@ def _timing_summary(r: PieceResult) -> dict:
             "timing": r.timing.status.value,
             "peak_ratio": {"velocity": round(r.timing.velocity_ratio, 6),
                            "acceleration": round(r.timing.acceleration_ratio, 6), "jerk": round(r.timing.jerk_ratio, 6)},
+            "certificate": r.certificate.summary(),
             "samples": int(len(v.samples.t)), "violations": v.violations,
             "violation_counts": {k: n for k, n in v.counts.items() if n},
             "first_violations": [x.describe() for x in v.listed[:5]]}
@@ -309,6 +319,12 @@ def _timeline(results: list[PieceResult], gap: float) -> list[tuple[float, objec
         out.append((offset, fit_at_rest(r.t, r.q), joined))
         offset += r.t[-1]
     return out
+
+
+def _gaps(timeline) -> float:
+    """Still time (s) between the pieces of a `_timeline` that are not joined."""
+    ends = [start + spline.duration for start, spline, _ in timeline]
+    return float(sum(start - ends[k - 1] for k, (start, _, joined) in enumerate(timeline) if k and not joined))
 
 
 def _artefact(cell: Cell, plan: TrajectoryArtefact, results: list[PieceResult], timeline) -> TrajectoryArtefact:
