@@ -42,7 +42,15 @@ Rows of the table (one column per course):
 - + lay-down cap: TOPP-RA on the final path with the TCP arc length (the task-frame polyline at the
   knots, one more spline coordinate) limited to plan.lay_down_speed_mm_s.max as well — TOPP-RA with
   joint limits alone can lay down faster than the process allows (irb6700-mold).
-- ratios final/plan, final/TOPP-RA(final path) and final/TOPP-RA(final path + cap).
+- retimer, jerk × 100: fpcell's own retiming (fpcell.motion.pipeline.retime_piece, the traj's
+  smooth config) of the same final knots with the lay-down cap and the jerk limits made 100 times
+  larger (so they do not bind): the retimer against TOPP-RA + cap where both solve the same
+  problem (velocity, acceleration, TCP speed), the retimer's spline through fixed knots at rest at
+  both ends, TOPP-RA's path spline in s.
+- ratios final/plan, final/TOPP-RA(final path), final/TOPP-RA(final path + cap) and
+  retimer (jerk × 100)/TOPP-RA(final path + cap).
+- certificate: the traj summary's cycle-time certificate of the course (final / its velocity
+  lower bound, and the limit with the largest share of samples at ≥ 95 % of it).
 - mean TCP speed: course length / final time; max lay-down speed: fp-smooth's verified peak.
 - per joint (robot joints j1…, then positioner axes p1…): peak |v|/v_max, |a|/a_max, |jerk|/j_max
   over the traj's dense samples of the course (1 ms plus the knots; jerk = the point data
@@ -156,7 +164,9 @@ def tcp_arc(frames: np.ndarray) -> np.ndarray:
 def analyse(cell_name: str, ids, out: Path, how: str, per_interval: int) -> list[dict]:
     from fpcell.cell.model import load_cell
     from fpcell.io import read_trajectory
-    from fpcell.motion.timing import joint_limits
+    from fpcell.motion.config import smooth_config
+    from fpcell.motion.pipeline import retime_piece
+    from fpcell.motion.timing import JointLimits, joint_limits
     from fpcell.plan.config import plan_config
 
     cell = load_cell(cell_name)
@@ -169,6 +179,8 @@ def analyse(cell_name: str, ids, out: Path, how: str, per_interval: int) -> list
     tsum = {c["id"]: c for c in traj.envelope.summary["courses"]}
     lay_down_max = plan_config(plan.envelope.config["plan"], "plan artefact config").lay_down_max  # m/s
     s_course, jerk = traj.point_data["samples.course"], traj.point_data["samples.jerk"]
+    smooth = smooth_config(traj.envelope.config["smooth"], "traj artefact config")
+    no_jerk = JointLimits(limits.velocity, limits.acceleration, limits.jerk * 100)
     rows = []
     for cid in ids:
         if cid not in plan.course_ids or cid not in tsum:
@@ -179,6 +191,9 @@ def analyse(cell_name: str, ids, out: Path, how: str, per_interval: int) -> list
         sk = s_course == traj.course_ids.index(cid)
         length = float(tcp_arc(plan.point_data["T_part_task"][pk])[-1])
         final = tsum[cid]["time_s"]
+        chords = np.diff(tcp_arc(traj.point_data["T_part_task"][tk]))
+        retimed = retime_piece(traj.knots.q[tk], chords, np.full(len(chords), lay_down_max), no_jerk, smooth)
+        certificate = tsum[cid]["certificate"]
         # what binds: per joint peak |x|/limit over the course's dense samples
         peaks = {name: [float(v) for v in (np.abs(x[sk]) / lim).max(axis=0)] for name, x, lim in
                  (("velocity", traj.samples.qd, limits.velocity), ("acceleration", traj.samples.qdd, limits.acceleration),
@@ -194,6 +209,9 @@ def analyse(cell_name: str, ids, out: Path, how: str, per_interval: int) -> list
                                               tcp_arc(traj.point_data["T_part_task"][tk]), lay_down_max),
                "toppra_plan": topp_ra(plan.knots.q[pk], limits, how, per_interval),
                "toppra_param": how, "toppra_grid_per_interval": per_interval,
+               "retimer_no_jerk_s": round(float(retimed.t[-1]), 4),
+               "certificate_ratio": certificate["ratio"],
+               "certificate_binds": certificate["binds"][0] if certificate["binds"] else None,
                "mean_tcp_speed_mm_s": round(1e3 * length / final, 2),
                "max_lay_down_speed_mm_s": tsum[cid]["max_lay_down_speed_mm_s"],
                "joints": joints, "peak_ratio": peaks,
@@ -203,6 +221,8 @@ def analyse(cell_name: str, ids, out: Path, how: str, per_interval: int) -> list
         row["final_over_toppra_final"] = round(final / tf["time_s"], 4) if isinstance(tf, dict) else None
         tc = row["toppra_final_capped"]
         row["final_over_toppra_capped"] = round(final / tc["time_s"], 4) if isinstance(tc, dict) else None
+        row["retimer_over_toppra_capped"] = (round(row["retimer_no_jerk_s"] / tc["time_s"], 4)
+                                             if isinstance(tc, dict) else None)
         rows.append(row)
     return rows
 
@@ -229,9 +249,14 @@ def table(rows: list[dict]) -> str:
              ("TOPP-RA final path  s", [topp(r["toppra_final"]) for r in rows]),
              ("  + lay-down cap  s", [topp(r["toppra_final_capped"]) for r in rows]),
              ("TOPP-RA planned path  s", [topp(r["toppra_plan"]) for r in rows]),
+             ("retimer, jerk × 100  s", [num(r["retimer_no_jerk_s"]) for r in rows]),
              ("final / plan", [num(r["final_over_plan"], "{:.3f}") for r in rows]),
              ("final / TOPP-RA final", [num(r["final_over_toppra_final"], "{:.3f}") for r in rows]),
              ("final / TOPP-RA final + cap", [num(r["final_over_toppra_capped"], "{:.3f}") for r in rows]),
+             ("retimer jerk × 100 / TOPP-RA + cap", [num(r["retimer_over_toppra_capped"], "{:.3f}") for r in rows]),
+             ("certificate: final / bound", [num(r["certificate_ratio"], "{:.3f}") for r in rows]),
+             ("  binds most", [f"{b['joint']} {b['limit']} {100 * b['share']:.0f} %" if b else "—"
+                               for b in (r["certificate_binds"] for r in rows)]),
              ("mean TCP speed  mm/s", [num(r["mean_tcp_speed_mm_s"], "{:.1f}") for r in rows]),
              ("max lay-down speed  mm/s", [num(r["max_lay_down_speed_mm_s"], "{:.1f}") for r in rows]),
              ("timing / violations", [f"{r['timing']} / {r['violations']}" for r in rows])]
