@@ -5,8 +5,9 @@
 path:                           # fp-path: courses and task frames on the part surface
   point_spacing_mm: 10.0        # arc-length spacing of task points along a course
   chord_tolerance_mm: 0.1       # the steps shrink (for the whole course) where a chord would leave it by more
-  fit_tolerance_mm: 0.2         # a course is the smoothest curve within this of its trace on the facets
-  fit_tolerance_deg: 0.3        # and its normals the smoothest within this of the mesh's smooth normals
+  fit_tolerance_mm: 0.2         # a course is a smooth curve within this of its trace on the facets
+  fit_tolerance_deg: 0.3        # and its normals within this of the mesh's smooth normals
+  fit_bandwidth_mm: 80.0        # smoothing scale of that fit where the tolerances allow (shorter wavelengths are cut)
   course_width_mm: 50.8         # tows × tow width (8 × 6.35 mm); courses are spaced by it
   min_course_length_mm: 100.0   # shorter courses (edge slivers) are dropped
   min_steering_radius_mm: 1000.0  # smallest in-plane (geodesic) radius the head can steer

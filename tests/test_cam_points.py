@@ -11,11 +11,11 @@ from fpcell.cam.frames import reversed_course
 from fpcell.cam.smoothing import frame_noise, smooth_course
 from fpcell.cam.surface import Surface, SurfaceCurve
 
-FIT, FIT_ANGLE = 2e-4, np.radians(0.3)  # the default fit tolerances
+FIT, FIT_ANGLE, BANDWIDTH = 2e-4, np.radians(0.3), 0.08  # the default fit tolerances and bandwidth
 
 
-def frames_of(surface, curve, spacing=0.01, chord=1e-4, fit=FIT, angle=FIT_ANGLE):
-    return smooth_course(surface, curve, spacing, chord, fit, angle)
+def frames_of(surface, curve, spacing=0.01, chord=1e-4, fit=FIT, angle=FIT_ANGLE, bandwidth=BANDWIDTH):
+    return smooth_course(surface, curve, spacing, chord, fit, angle, bandwidth)
 
 
 def plate(n=40, size=1.0):
@@ -129,6 +129,9 @@ def test_helix_on_a_facetted_cylinder_comes_out_smooth():
     raw[:-1, :3, 0] = np.diff(trace.points, axis=0)
     raw[-1, :3, 0] = raw[-2, :3, 0]
     raw[:, :3, 0] /= np.linalg.norm(raw[:, :3, 0], axis=1, keepdims=True)
+    raw[:, :3, 1] = np.cross(raw[:, :3, 2], raw[:, :3, 0])
+    raw[:, :3, 1] /= np.linalg.norm(raw[:, :3, 1], axis=1, keepdims=True)
+    raw[:, :3, 0] = np.cross(raw[:, :3, 1], raw[:, :3, 2])  # a rotation: X made normal to the facet's normal
     assert frame_noise(T[inner], False) < 0.1 * frame_noise(raw, False)
     # normal curvature of a helix of angle β to the hoop direction: -cos²β / r
     curv = course_curvature(T, closed, None)
@@ -147,6 +150,39 @@ def test_planted_noise_is_smoothed_within_the_tolerance():
     assert np.degrees(np.abs(np.arcsin(T[:, 1, 0])).max()) < 0.01  # and along it
     T, _ = frames_of(s, on_surface(s, pts), fit=5e-5)  # a tolerance below the noise must follow it
     assert np.abs(T[:, 1, 3] - 0.5).max() > 5e-5
+
+
+def test_smoothing_is_local_a_tight_bend_does_not_stop_it_elsewhere():
+    """A straight course that turns through a 30 mm radius bend, with a 0.1 mm, 40 mm-wavelength
+    wobble planted along it: the fit follows the bend within the tolerance and still takes the
+    wobble out of the straight part (one smoothing weight for the whole course, held back by the
+    bend, leaves 72 µm and 0.6° of it)."""
+    s = plate()
+    r, step = 0.03, 5e-4
+    straight = np.arange(0.1, 0.5, step)
+    arc = np.linspace(0.0, np.pi / 2, int(np.pi / 2 * r / step))[1:]
+    up = np.arange(0.3 + r, 0.8, step)[1:]
+    centre = np.array([0.5, 0.3 + r])
+    pts = np.concatenate([np.stack([straight, np.full_like(straight, 0.3)], 1),
+                          centre + r * np.stack([np.sin(arc), -np.cos(arc)], 1),
+                          np.stack([np.full_like(up, 0.5 + r), up], 1)])
+    exact = pts.copy()
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))]
+    normal = np.gradient(pts, axis=0)[:, ::-1] * [-1.0, 1.0]
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    pts = pts + 1e-4 * np.sin(2 * np.pi * along / 0.04)[:, None] * normal
+    T, _ = frames_of(s, on_surface(s, np.column_stack([pts, np.zeros(len(pts))])))
+    p = T[:, :2, 3]
+    a, ab = exact[:-1], np.diff(exact, axis=0)  # distance to the exact polyline's segments
+    u = np.clip(np.einsum("pnd,nd->pn", p[:, None] - a, ab) / np.einsum("nd,nd->n", ab, ab), 0, 1)
+    dist = np.linalg.norm(p[:, None] - (a + u[..., None] * ab), axis=2).min(axis=1)
+    assert dist.max() <= FIT + 1e-4 + 1e-5  # the tolerance from the wobbled trace, the wobble
+    far = (p[:, 0] > 0.14) & (p[:, 0] < 0.32)  # ≥ 2.3 bandwidths before the bend, away from the start
+    x, y = p[far, 0], p[far, 1]
+    heading = np.degrees(np.arctan2(T[far, 1, 0], T[far, 0, 0]))
+    wobble = y - np.polyval(np.polyfit(x, y, 3), x)  # what is left of it beside the slow pull of the bend
+    assert far.sum() > 30 and np.abs(wobble).max() < 5e-6  # one weight for the course: 72 µm
+    assert np.abs(heading - np.polyval(np.polyfit(x, heading, 3), x)).max() < 0.01  # one weight: 0.62°
 
 
 @given(st.floats(-0.4, 0.4), st.floats(0.2, 0.8))

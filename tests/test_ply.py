@@ -136,14 +136,19 @@ def test_directions_chosen_when_the_graph_holds_both(ply, tmp_path):
 
 
 def test_mold_ply_both_ways_smoothed_and_posted(tmp_path):
-    """Two mold courses, each planned both ways: the transit's lifts are pulled by its fast middle,
-    stretching their intervals does not settle, and the piece is slowed down uniformly instead
-    (it diverged to hours before); the ply then passes the RAPID gate."""
+    """Two mold courses, each planned both ways: their ends are chosen where the transit's lifts
+    are free; the transit's lifts are pulled by its fast middle, stretching their intervals does
+    not settle, and the piece is slowed down uniformly instead (it diverged to hours before), its
+    collision between knots repaired first; the ply then passes the RAPID gate."""
     d = tmp_path
     invoke(fp_path, "--cell", "irb6700-mold", "-o", d / "path.npz", "--set", "path.plies=[{name: ply_0, method: plane, angle_deg: 0}]")
     invoke(fp_graph, d / "path.npz", "--cell", "irb6700-mold", "-o", d / "graph.npz", "--set",
            "graph.courses=[ply_0/006, ply_0/002]", "--set", "graph.collision=lazy", "--set", "graph.directions=both")
     invoke(fp_plan, d / "graph.npz", "-o", d / "plan.mcap", "--jobs", "2")
+    # most of the mold's course ends are folded configurations whose retract or approach collides:
+    # fp-plan drops them before it chooses (before, the transit's approach collided: exit 5)
+    plan = read_trajectory(d / "plan.mcap", "plan", 1).envelope.summary
+    assert all(c["lift_blocked"]["start"] > 0 and c["lift_blocked"]["end"] > 0 for c in plan["courses"])
     report = json.loads(invoke(fp_smooth, d / "plan.mcap", "-o", d / "traj.mcap", "--json").stdout)
     assert report["violations"] == 0 and len(report["transits"]) == 1
     assert report["transit_time_s"] < 30.0

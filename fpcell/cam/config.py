@@ -80,6 +80,7 @@ class PathConfig:
     chord_tolerance: float
     fit_tolerance: float
     fit_angle_tolerance: float
+    fit_bandwidth: float     # m
     width: float
     min_length: float
     min_steering_radius: float
@@ -111,6 +112,7 @@ def path_config(section: dict, source: str | SourceMap = "config") -> PathConfig
         chord_tolerance=f.number("chord_tolerance_mm", positive=True) * 1e-3,
         fit_tolerance=f.number("fit_tolerance_mm", positive=True) * 1e-3,
         fit_angle_tolerance=np.radians(f.number("fit_tolerance_deg", positive=True)),
+        fit_bandwidth=f.number("fit_bandwidth_mm", positive=True) * 1e-3,
         width=f.number("course_width_mm", positive=True) * 1e-3,
         min_length=f.number("min_course_length_mm", nonnegative=True) * 1e-3,
         min_steering_radius=f.number("min_steering_radius_mm", positive=True) * 1e-3,

@@ -84,7 +84,7 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str |
             if cfg.direction == "alternate" and k % 2 == 1:
                 curve = curve.reversed()
             frames, closed = smooth_course(surface, curve, cfg.spacing, cfg.chord_tolerance, cfg.fit_tolerance,
-                                           cfg.fit_angle_tolerance)
+                                           cfg.fit_angle_tolerance, cfg.fit_bandwidth)
             if ply.method in ("helix", "hoop"):
                 curv = course_curvature(frames, closed, None)
                 curv = dataclasses.replace(curv, angle_deviation=revolution_deviation(rev, ply, cfg.width, frames))

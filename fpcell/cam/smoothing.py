@@ -6,12 +6,13 @@ A course traced on a part mesh carries the facets in it: its points lie on flat 
 its smoothly interpolated vertex normals still kink where the surface changes (a cylinder meeting
 a dome). A jerk-limited motion through such knots follows the noise (jerk ≈ 24·d/h³ for an
 alternating error d at knot spacing h). So a course is fitted by cubic smoothing splines against
-the polyline's arc length — one for the positions, one for the surface normals along it — that
-smooth at the scale of one task-point step: the weight λ makes the spline's bandwidth
-(λ·Δ)^¼ equal to ``spacing`` (Δ the mean input step; wavelengths of two steps are cut to 1 %,
-a curve of radius r ≫ spacing keeps its shape to (spacing/r)⁴), or less where that would leave
-an input point by more than ``fit_tolerance`` or an input normal by more than
-``angle_tolerance``. The task points are then taken at equal arc-length
+the polyline's arc length — one for the positions, one for the surface normals along it — of
+bandwidth ``bandwidth`` (the weight λ = bandwidth⁴ / Δ, Δ the mean input step: wavelengths of
+about 2·bandwidth and shorter are cut, a curve of radius r ≫ bandwidth keeps its shape to
+(bandwidth/r)⁴), except where that would leave an input point by more than ``fit_tolerance`` or
+an input normal by more than ``angle_tolerance``: there the points' weights are raised until the
+fit stays within both (``locally_smoothest``), so a tight bend is followed without giving up the
+smoothing along the rest of the course. The task points are then taken at equal arc-length
 steps of the fitted curve (no more than ``spacing`` apart, fewer where a chord would leave the
 curve by more than ``chord_tolerance``: the step shrinks for the whole course), and the frames'
 X axes are the fitted curve's own tangents. Metres, radians, part frame.
@@ -19,28 +20,28 @@ X axes are the fitted curve's own tangents. Metres, radians, part frame.
 
 import numpy as np
 from scipy.interpolate import PPoly
+from scipy.spatial.transform import Rotation
 
 from fpcell.cam.surface import Surface, SurfaceCurve
-from fpcell.core.smoothing_spline import smoothest_within
+from fpcell.core.smoothing_spline import locally_smoothest
 
 MIN_POINTS = 5             # fewer points are densified first
-_LOG_LAM_MIN = -16.0       # bisection floor of log10 λ (λ → 0: the interpolating spline)
 _MIN_STEP = 1e-7           # m: input points closer than this are merged
+LOOP_BANDWIDTHS = 12       # a closed loop is fitted repeated over at least this many bandwidths each side
 _DENSE = 8                 # fitted-curve samples per task-point step for arc length and chord error
 _MAX_STEP_ROUNDS = 12
 
 
 def smooth_course(surface: Surface, curve: SurfaceCurve, spacing: float, chord_tolerance: float,
-                  fit_tolerance: float, angle_tolerance: float) -> tuple[np.ndarray, bool]:
+                  fit_tolerance: float, angle_tolerance: float, bandwidth: float) -> tuple[np.ndarray, bool]:
     """Task frames T_part_task (n, 4, 4) of a course and whether it is a closed loop (its last
     input point repeats the first; the loop is then sampled without repeating it). Z is the
     fitted outward normal, X the fitted tangent made normal to Z, Y = Z × X."""
     points, normals, closed = _clean(surface, curve)
     u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
     period = u[-1] + np.linalg.norm(points[0] - points[-1]) if closed else None
-    log_lam = (_LOG_LAM_MIN, np.log10(spacing**4 / np.diff(u).mean()))
-    position = _fit_within(u, points, period, fit_tolerance, lambda f, y: np.linalg.norm(f - y, axis=1), log_lam)
-    normal = _fit_within(u, normals, period, angle_tolerance, _angles, log_lam)
+    position = _fit_within(u, points, period, fit_tolerance, lambda f, y: np.linalg.norm(f - y, axis=1), bandwidth)
+    normal = _fit_within(u, normals, period, angle_tolerance, _angles, bandwidth)
     s = _equal_steps(position, period or u[-1], spacing, chord_tolerance, closed)
     z = normal(s)
     z /= np.linalg.norm(z, axis=1, keepdims=True)
@@ -54,22 +55,17 @@ def smooth_course(surface: Surface, curve: SurfaceCurve, spacing: float, chord_t
 
 
 def frame_noise(frames: np.ndarray, closed: bool) -> float:
-    """Frame noise of a course in rad: the rms, over its inner points, of the angle between each
-    frame's X (and Z) and the mean of its two neighbours' — 0 for frames turning uniformly, the
-    size of the facet-to-facet jitter otherwise (the larger of X's and Z's)."""
+    """Frame noise of a course in rad: the rms, over its inner points, of the change of the step
+    rotation R_iᵀ·R_i+1 from one step to the next (the angle of the difference of the two rotation
+    vectors, in the frame's own axes) — 0 for frames that turn uniformly about any axis (a helix
+    on a cylinder, a circle, a line), the size of the facet-to-facet jitter otherwise."""
     if len(frames) < 3:
         return 0.0
-    worst = 0.0
-    for axis in (0, 2):
-        a = frames[:, :3, axis]
-        if closed:
-            mid, before, after = a, np.roll(a, 1, axis=0), np.roll(a, -1, axis=0)
-        else:
-            mid, before, after = a[1:-1], a[:-2], a[2:]
-        mean = before + after
-        mean /= np.linalg.norm(mean, axis=1, keepdims=True)
-        worst = max(worst, float(np.sqrt(np.mean(_angles(mid, mean) ** 2))))
-    return worst
+    R = frames[:, :3, :3]
+    if closed:
+        R = np.concatenate([R, R[:2]])
+    steps = Rotation.from_matrix(np.swapaxes(R[:-1], 1, 2) @ R[1:]).as_rotvec()
+    return float(np.sqrt(np.mean(np.sum(np.diff(steps, axis=0) ** 2, axis=1))))
 
 
 def _clean(surface: Surface, curve: SurfaceCurve):
@@ -94,22 +90,32 @@ def _angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
 
 
-def _fit_within(u: np.ndarray, y: np.ndarray, period: float | None, tolerance: float, deviation, log_lam) -> PPoly:
-    """The cubic smoothing spline y(u) of weight 10^log_lam[1], or the smoothest whose
-    ``deviation(fit, y)`` stays within ``tolerance`` at every input point, each point weighted
-    by its share of the length (weights of mean 1: λ is in m³ per m of input step); a closed
-    loop (of parameter ``period``) is fitted with a third of it repeated on either side, so that
-    its ends join smoothly."""
+def _fit_within(u: np.ndarray, y: np.ndarray, period: float | None, tolerance: float, deviation,
+                bandwidth: float) -> PPoly:
+    """The cubic smoothing spline y(u) of bandwidth ``bandwidth`` (m; λ = bandwidth⁴ / mean step)
+    that stays within ``tolerance`` of every input point by ``deviation(fit, y)``
+    (``locally_smoothest``), each point weighted by its share of the length (weights of mean 1).
+    A closed loop (of parameter ``period``) is fitted repeated on either side over
+    max(period / 3, LOOP_BANDWIDTHS · bandwidth), so that the free ends of the spline are too far
+    away to bend it where the loop closes."""
+    index = np.arange(len(u))
     if period is not None:
-        k = min(len(u), max(MIN_POINTS, len(u) // 3))
-        ue = np.concatenate([u[-k:] - period, u, u[:k] + period])
-        ye = np.concatenate([y[-k:], y, y[:k]])
+        reach = max(period / 3, LOOP_BANDWIDTHS * bandwidth)
+        tiles = int(np.ceil(reach / period))
+        ue = np.concatenate([u + j * period for j in range(-tiles, tiles + 1)])
+        index = np.tile(index, 2 * tiles + 1)
+        keep = (ue >= -reach) & (ue <= u[-1] + reach)
+        ue, index = ue[keep], index[keep]
     else:
-        ue, ye = u, y
+        ue = u
+    own = np.flatnonzero((ue >= u[0]) & (ue <= u[-1]))  # the loop itself, once
     step = np.diff(ue)
     w = np.concatenate([[step[0]], step[:-1] + step[1:], [step[-1]]])
-    inner = slice(k, k + len(u)) if period is not None else slice(None)
-    return smoothest_within(ue, ye, tolerance, lambda g, _: deviation(g[inner], y), w=w / w.mean(), log_lam=log_lam)
+
+    def each_point(g, _):  # per fitted point: a repeated point counts as the point it repeats
+        return deviation(g[own], y)[index]
+
+    return locally_smoothest(ue, y[index], tolerance, each_point, bandwidth**4 / np.diff(u).mean(), w=w / w.mean())
 
 
 def _equal_steps(position: PPoly, length: float, spacing: float, chord_tolerance: float, closed: bool) -> np.ndarray:

@@ -84,3 +84,21 @@ def smoothest_within(x: np.ndarray, y: np.ndarray, tolerance: float, deviation, 
         else:
             hi = mid
     return best
+
+
+
+def locally_smoothest(x: np.ndarray, y: np.ndarray, tolerance: float, deviation, lam: float,
+                      w: np.ndarray | None = None, rounds: int = 30) -> PPoly:
+    """The smoothing spline of weight λ (bandwidth (λ·Δ/w)^¼ for a mean step Δ) with the weights
+    w (n,) raised ×4, round by round, at the points where ``deviation(g(x), y)`` (n,) exceeds
+    ``tolerance``: it smooths at λ's bandwidth wherever the data allow and follows them where
+    they bend (one λ for the whole curve would be set by its tightest bend). If ``rounds`` do not
+    bring every point within tolerance, ``smoothest_within`` on the weights reached (λ bisected)."""
+    w = np.ones(len(x)) if w is None else np.asarray(w, float).copy()
+    for _ in range(rounds):
+        g = SmoothingSplines(x, y, w).fit(lam)
+        far = deviation(g(x), y) > tolerance
+        if not far.any():
+            return g
+        w[far] *= 4.0
+    return smoothest_within(x, y, tolerance, deviation, w=w, log_lam=(-16.0, float(np.log10(lam))))

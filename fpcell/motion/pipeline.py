@@ -126,8 +126,10 @@ def smooth_piece(cell: Cell, cfg: SmoothConfig, gcfg, world, plan: TrajectoryArt
 
 def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
     """One attempt: profile ``method``, then retime and verify, repairing what a retiming can:
-    intervals where the TCP is too fast are stretched; intervals whose motion collides between
-    two knots get a knot at their middle, if that state is admissible."""
+    first the path — intervals whose motion collides between two knots get a knot at their
+    middle, if that state is admissible — then the speeds on the collision-free path: intervals
+    where the TCP is too fast are stretched, and if that fails too the timing before the
+    stretch is run uniformly slower."""
     i = piece.index
     t = plan.knots.t[i] - plan.knots.t[i[0]]
     q, frames, task = plan.knots.q[i], plan.point_data["T_part_task"][i], plan.task_index[i]
@@ -153,21 +155,16 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
         check = verify_course(cell, fit_at_rest(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
                               world_or_none)
         if before_stretch is not None and check.violations:
-            # the stretched retiming still fails (its intervals pull on each other): instead run the
-            # timing before the stretch uniformly slower — the same path, so only the speeds change
+            # the stretched retiming fails again (its intervals pull on each other, or the path
+            # bends into a collision): instead run the collision-free timing before the stretch
+            # uniformly slower — the same path, so only the speeds change
             timing = slowed(before_stretch[0], before_stretch[1] * (1 + SLOW_MARGIN), cfg.time_weight)
             check = verify_course(cell, fit_at_rest(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
                                   world_or_none)
             break
         samples = check.samples
         interval = np.clip(np.searchsorted(timing.t, samples.t, side="right") - 1, 0, len(chords) - 1)
-        if check.counts.get("TCP speed"):
-            speed = np.linalg.norm(np.diff(samples.tcp[:, :3], axis=0), axis=1) / np.diff(samples.t)
-            worst = np.zeros(len(chords))
-            np.maximum.at(worst, interval[1:], speed / caps[interval[1:]])
-            stretch *= np.maximum(worst * (1 + STRETCH_MARGIN), 1.0)
-            before_stretch = (timing, float(worst.max()))
-        elif check.counts.get("collision"):
+        if check.counts.get("collision"):  # the path first: the speeds are repaired on a free path
             hit = np.unique(interval[check.collision_samples])
             mid_frames, mid_q, ok = _middle_knots(cell, gcfg, world, frames, q, branch, hit, on_path)
             if not ok.any():
@@ -182,6 +179,12 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
             branch = np.insert(branch, at, branch[hit])
             caps = np.insert(caps, at, caps[hit])
             stretch = np.insert(stretch, at, stretch[hit])
+        elif check.counts.get("TCP speed"):
+            speed = np.linalg.norm(np.diff(samples.tcp[:, :3], axis=0), axis=1) / np.diff(samples.t)
+            worst = np.zeros(len(chords))
+            np.maximum.at(worst, interval[1:], speed / caps[interval[1:]])
+            stretch *= np.maximum(worst * (1 + STRETCH_MARGIN), 1.0)
+            before_stretch = (timing, float(worst.max()))
         else:
             break
     chords = np.linalg.norm(np.diff(frames[:, :3, 3], axis=0), axis=1)

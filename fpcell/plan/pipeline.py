@@ -25,6 +25,7 @@ from fpcell.plan.layered import Algorithm, LayeredGraph, MotionLimits, PlanResul
 from fpcell.plan.ply import PlyTransit, order_motions, plan_transits, sequence
 from fpcell.transit.config import transit_config
 from fpcell.transit.joints import branch_of
+from fpcell.transit.retract import lift_clearance
 
 KIND = "plan"
 LAZY_GROWTH = 0.2  # per round, the lazy loop checks this much more of the largest positioner step around the path
@@ -43,66 +44,115 @@ class CourseReport:
 
 @dataclass
 class Stats:
-    """Work done for one course (figures for the summary)."""
+    """Work done for one course (figures for the summary); lift_blocked: per course end ("start",
+    "end") the configurations dropped because the approach or retract from them collides, by reason."""
 
     stages: list
     lazy_rounds: int = 0
     lazy_checked: int = 0
+    lift_blocked: dict = dataclasses.field(default_factory=lambda: {"start": {}, "end": {}})
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """What every course end must allow when transits join the courses: the lift-off along the
+    tool's −Z of ``distance`` m in waypoints ``step`` m apart (transit.retract_mm, retract_step_mm)."""
+
+    distance: float
+    step: float
 
 
 def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: PlanConfig, cell: Cell,
-           world, stats: Stats, frames: np.ndarray) -> tuple[LayeredGraph, PlanResult]:
+           world, stats: Stats, frames: np.ndarray, clearance: Clearance | None) -> tuple[LayeredGraph, PlanResult]:
     """DP on one layered graph of the task frames (n, 4, 4); with UNCHECKED nodes (``unchecked`` (n, M, B) bool), the lazy
     loop: check the path's nodes and segment midpoints for collision, drop what collides, plan
-    again — until the path is collision-free (or ``lazy_max_rounds``, then infeasible)."""
+    again — until the path is collision-free (or ``lazy_max_rounds``, then infeasible). With a
+    ``clearance``, the path's first and last nodes must also be left and reached by that lift:
+    where one is not, every admissible node of that end layer and branch is checked at once and
+    the blocked ones dropped (``_drop_blocked_ends``), and the DP plans again."""
+    cleared: set = set()  # (layer, branch) whose end nodes are checked
+    layers = np.arange(lg.q.shape[0])
+    n_r = len(cell.robot.limits.names)
     for round_ in range(cfg.lazy_max_rounds):
         res = dp_plan(lg, limits, cfg.algorithm)
-        if not res.feasible or not unchecked.any():
+        if not res.feasible:
             return lg, res
-        layers = np.arange(lg.q.shape[0])
-        q = lg.q[layers, res.node, res.branch]
-        q_unwrapped, _ = unwrap_path(cell, q, limits.angular)
-        mids = 0.5 * (q_unwrapped[1:] + q_unwrapped[:-1])
-        n_r = len(cell.robot.limits.names)
-        stats.lazy_rounds += 1
-        # the path's unchecked nodes, and with them the unchecked nodes of the same layers and
-        # branch near the path (the DP's next choices), in one batch: the path alone in the
-        # first round, within LAZY_GROWTH more of the largest positioner step in each next one
-        rows = np.flatnonzero(unchecked[layers, res.node, res.branch])
-        if rows.size:
-            d = lg.q[rows, :, res.branch, n_r:] - lg.q[rows, res.node[rows], res.branch, n_r:][:, None]
-            d = np.where(limits.angular[n_r:], wrap_diff(d), d)
-            near = np.all(np.abs(d) <= limits.max_step[n_r:] * LAZY_GROWTH * round_ + 1e-12, axis=2)
-            li, ki = np.nonzero(unchecked[rows, :, res.branch] & near)
-            li = rows[li]
-            hit = node_collides(world, cell, frames, li, lg.q[li, ki, res.branch])
-            stats.lazy_checked += len(li)
-            unchecked = unchecked.copy()
-            unchecked[li, ki, res.branch] = False
-            ok = lg.ok.copy()
-            ok[li[hit], ki[hit], res.branch] = False
-            lg = dataclasses.replace(lg, ok=ok)
-        mid_hit = world.check(mids[:, :n_r], mids[:, n_r:], include_head_part=True, include_positioner=True).collides
-        stats.lazy_checked += len(mids)
-        if mid_hit.any():  # a colliding segment removes its end node (conservative)
-            ok = lg.ok.copy()
-            end = np.flatnonzero(mid_hit) + 1
-            ok[end, res.node[end], res.branch] = False
-            lg = dataclasses.replace(lg, ok=ok)
-        path_hit = ~lg.ok[layers, res.node, res.branch]
-        if not path_hit.any():
+        if unchecked.any():
+            stats.lazy_rounds += 1
+            # the path's unchecked nodes, and with them the unchecked nodes of the same layers and
+            # branch near the path (the DP's next choices), in one batch: the path alone in the
+            # first round, within LAZY_GROWTH more of the largest positioner step in each next one
+            rows = np.flatnonzero(unchecked[layers, res.node, res.branch])
+            if rows.size:
+                d = lg.q[rows, :, res.branch, n_r:] - lg.q[rows, res.node[rows], res.branch, n_r:][:, None]
+                d = np.where(limits.angular[n_r:], wrap_diff(d), d)
+                near = np.all(np.abs(d) <= limits.max_step[n_r:] * LAZY_GROWTH * round_ + 1e-12, axis=2)
+                li, ki = np.nonzero(unchecked[rows, :, res.branch] & near)
+                li = rows[li]
+                hit = node_collides(world, cell, frames, li, lg.q[li, ki, res.branch])
+                stats.lazy_checked += len(li)
+                unchecked = unchecked.copy()
+                unchecked[li, ki, res.branch] = False
+                ok = lg.ok.copy()
+                ok[li[hit], ki[hit], res.branch] = False
+                lg = dataclasses.replace(lg, ok=ok)
+            q_unwrapped, _ = unwrap_path(cell, lg.q[layers, res.node, res.branch], limits.angular)
+            mids = 0.5 * (q_unwrapped[1:] + q_unwrapped[:-1])
+            mid_hit = world.check(mids[:, :n_r], mids[:, n_r:], include_head_part=True,
+                                  include_positioner=True).collides
+            stats.lazy_checked += len(mids)
+            if mid_hit.any():  # a colliding segment removes its end node (conservative)
+                ok = lg.ok.copy()
+                end = np.flatnonzero(mid_hit) + 1
+                ok[end, res.node[end], res.branch] = False
+                lg = dataclasses.replace(lg, ok=ok)
+            if not lg.ok[layers, res.node, res.branch].all():
+                continue
+        if clearance is None:
+            return lg, res
+        lg, blocked = _drop_blocked_ends(lg, res, clearance, cell, world, cleared, stats)
+        if not blocked:
             return lg, res
     raise LazyLimitError(f"the lazy collision loop did not converge in {cfg.lazy_max_rounds} rounds; "
                          "raise plan.lazy_max_rounds or build the graph with graph.collision=exact")
 
 
+def _drop_blocked_ends(lg: LayeredGraph, res: PlanResult, clearance: Clearance, cell: Cell, world, cleared: set,
+                       stats: Stats) -> tuple[LayeredGraph, bool]:
+    """``lg`` without the admissible nodes of its first and last layer, on the path's branch, whose
+    lift (``clearance``) is blocked — each end layer and branch checked once (``cleared``, updated),
+    the reasons counted in ``stats.lift_blocked`` — and whether the path's own end nodes were
+    among them."""
+    ok, path_blocked = lg.ok, False
+    for layer, end in ((0, "start"), (lg.q.shape[0] - 1, "end")):
+        if (layer, res.branch) in cleared:
+            continue
+        cleared.add((layer, res.branch))
+        nodes = np.flatnonzero(ok[layer, :, res.branch])
+        reasons = lift_clearance(cell, world, lg.q[layer, nodes, res.branch], clearance.distance, clearance.step)
+        blocked = np.array([r is not None for r in reasons], dtype=bool)
+        if not blocked.any():
+            continue
+        ok = ok.copy() if ok is lg.ok else ok
+        ok[layer, nodes[blocked], res.branch] = False
+        counts = stats.lift_blocked[end]
+        for r in reasons:
+            if r is not None:
+                counts[r] = counts.get(r, 0) + 1
+        path_blocked |= bool(blocked[nodes == res.node[layer]].any())
+    return dataclasses.replace(lg, ok=ok), path_blocked
+
+
 def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph,
-                grid: np.ndarray, dims: tuple[int, ...], steps: np.ndarray, world) -> tuple:
-    """(CourseMotion or None, CourseReport or None, Stats) for one course."""
+                grid: np.ndarray, dims: tuple[int, ...], steps: np.ndarray, world,
+                clearance: Clearance | None = None) -> tuple:
+    """(CourseMotion or None, CourseReport or None, Stats) for one course; with a ``clearance``
+    its ends are chosen where the transits' retract and approach are free (``_solve``)."""
     limits = motion_limits(cell, cfg)
     stats = Stats(stages=[])
     lg = layered(cell, cfg, course.frames, course.q_R, course.status, grid, dims, steps, shared=True)
-    lg, res = _solve(lg, course.status == Status.UNCHECKED, limits, cfg, cell, world, stats, course.frames)
+    lg, res = _solve(lg, course.status == Status.UNCHECKED, limits, cfg, cell, world, stats, course.frames,
+                     clearance)
     stage = {"step_deg": float(np.degrees(steps.min())), "nodes": int(lg.ok.size),
              "admissible": int(lg.ok.sum()), "total_s": float(res.total), "algorithm": cfg.algorithm.value}
     if not res.feasible and cfg.refine and cfg.algorithm != Algorithm.VELOCITY:
@@ -110,12 +160,13 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph
         # step of δ in one segment of duration t reads as δ/t² of acceleration); the velocity
         # optimum still marks the corridor that stage II searches with the test.
         lg, res = _solve(lg, course.status == Status.UNCHECKED, limits,
-                         dataclasses.replace(cfg, algorithm=Algorithm.VELOCITY), cell, world, stats, course.frames)
+                         dataclasses.replace(cfg, algorithm=Algorithm.VELOCITY), cell, world, stats, course.frames,
+                         clearance)
         stage.update(total_s=float(res.total), algorithm="velocity (fallback: no path passed the "
                      f"{cfg.algorithm.value} acceleration test on this lattice)")
     stats.stages.append(stage)
     if not res.feasible:
-        return None, _dead(course, res), stats
+        return None, _dead(course, res, _lift_note(stats, res, len(course.frames))), stats
     stage_passed_test = stage["algorithm"] == cfg.algorithm.value
     gcfg = graph_config(gsection, cell, GRAPH_SOURCE)
     res2 = res
@@ -132,7 +183,8 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph
         status[outside] = Status.JOINT_LIMIT
         lg2 = layered(cell, cfg, course.frames, nodes.q_R, status, band, band_dims,
                       np.full(len(dims), r.step), shared=False)
-        lg2, res2 = _solve(lg2, status == Status.UNCHECKED, limits, cfg, cell, world, stats, course.frames)
+        lg2, res2 = _solve(lg2, status == Status.UNCHECKED, limits, cfg, cell, world, stats, course.frames,
+                           clearance)
         stats.stages.append({"step_deg": float(np.degrees(r.step)), "band_deg": float(np.degrees(r.band)),
                              "nodes": int(lg2.ok.size), "admissible": int(lg2.ok.sum()),
                              "total_s": float(res2.total), "algorithm": cfg.algorithm.value})
@@ -182,6 +234,19 @@ def _dead(course: CourseGraph, res: PlanResult, note: str = "") -> CourseReport:
     return CourseReport(course.course_id, int(res.dead_layer or 0), binding + (f"; {note}" if note else ""))
 
 
+def _lift_note(stats: Stats, res: PlanResult, n: int) -> str:
+    """What a dead first or last layer lost to blocked lifts (``stats.lift_blocked``), or ""."""
+    end = {0: "start", n - 1: "end"}.get(int(res.dead_layer or 0))
+    counts = stats.lift_blocked.get(end) if end else None
+    if not counts:
+        return ""
+    what = "approach" if end == "start" else "retract"
+    worst = max(counts, key=counts.get)
+    return (f"{sum(counts.values())} configurations at the course {end} dropped: their {what} is blocked "
+            f"(most often {worst}, {counts[worst]} times); widen the positioner's range_deg so the part can "
+            "turn away, or shorten transit.retract_mm")
+
+
 def grid_steps(grid: np.ndarray, dims: tuple[int, ...]) -> np.ndarray:
     """Lattice step (nP,) rad of each positioner axis of a shared grid (m, nP)."""
     g = grid.reshape(tuple(dims) + (len(dims),))
@@ -197,10 +262,10 @@ _WORKER: tuple = ()  # what every course's planning reads, inherited by forked w
 
 def _plan_one(c: int) -> tuple:
     """plan_course for course c of the graph in ``_WORKER``: (motion, report, stats)."""
-    cell, cfg, gsection, graph, dims, steps, world = _WORKER
+    cell, cfg, gsection, graph, dims, steps, world, clearance = _WORKER
     course = graph.courses[c]
     try:
-        return plan_course(cell, cfg, gsection, course, graph.grid, dims, steps, world)
+        return plan_course(cell, cfg, gsection, course, graph.grid, dims, steps, world, clearance)
     except LazyLimitError as e:
         return None, CourseReport(course.course_id, 0, str(e)), Stats(stages=[])
 
@@ -219,14 +284,17 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     gsection = graph.envelope.config["graph"]
     dims = tuple(int(v) for v in graph.grid_shape)
     steps = grid_steps(graph.grid, dims)
-    needs_world = bool(cfg.refine) or any((c.status == Status.UNCHECKED).any() for c in graph.courses)
+    tcfg = transit_config(transit_section, transit_source) if cfg.transits else None
+    joined = cfg.transits and len({c.course_id for c in graph.courses}) > 1
+    clearance = Clearance(tcfg.retract, tcfg.retract_step) if joined else None
+    needs_world = bool(cfg.refine) or joined or any((c.status == Status.UNCHECKED).any() for c in graph.courses)
     if world is None and needs_world:
         from fpcell.cell.collision import CollisionWorld
         world = CollisionWorld(cell)
     course_summaries = []
     t0 = time.perf_counter()
     global _WORKER
-    _WORKER = (cell, cfg, gsection, graph, dims, steps, world)
+    _WORKER = (cell, cfg, gsection, graph, dims, steps, world, clearance)
     if jobs > 1:
         with multiprocessing.get_context("fork").Pool(jobs) as pool:
             planned = pool.map(_plan_one, range(len(graph.courses)), chunksize=1)
@@ -252,7 +320,6 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
         if world is None:
             from fpcell.cell.collision import CollisionWorld
             world = CollisionWorld(cell)
-        tcfg = transit_config(transit_section, transit_source)
         seq, mode = sequence(cell, [tuple(x and x[2] for x in pair) for pair in options], tcfg)
         motions = order_motions(cell, options, seq)
         ids = [c.course_id for _, c, _ in motions]
@@ -279,6 +346,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
             "branch": motion.branch, "stages": [{k: round(v, 6) if isinstance(v, float) else v
                                                  for k, v in s.items()} for s in stats.stages],
             "lazy_rounds": stats.lazy_rounds, "lazy_checked": stats.lazy_checked,
+            "lift_blocked": {end: sum(n.values()) for end, n in stats.lift_blocked.items()},
             "bottleneck_share": {n: round(float(v), 4) for n, v in zip(names, share) if v > 0},
         })
     wall = time.perf_counter() - t0

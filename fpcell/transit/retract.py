@@ -41,3 +41,25 @@ def approach(cell: Cell, q: np.ndarray, distance: float, step: float, label: str
     """Joint waypoints (k, J) from ``distance`` m above the course start configuration q (J,)
     down to q (the last row equals q): the retract of q, reversed."""
     return retract(cell, q, distance, step, label)[::-1].copy()
+
+
+def lift_clearance(cell: Cell, world, q: np.ndarray, distance: float, step: float) -> list[str | None]:
+    """For each configuration of q (m, J) at a course end: why the lift-off from it (and so the
+    approach down to it, the same waypoints) cannot be made — the first colliding pair along it
+    (every group, head against part included) or "no IK along the lift" — or None when it is free.
+    ``world`` a CollisionWorld of ``cell``; distance, step in m as in ``retract``."""
+    n_R = cell.robot.chain.n_joints
+    lifts, reasons = [], []
+    for qk in np.asarray(q, dtype=float):
+        try:
+            lifts.append(retract(cell, qk, distance, step))
+            reasons.append(None)
+        except InfeasibleError:
+            reasons.append("no IK along the lift")
+    if lifts:
+        waypoints = np.vstack(lifts)
+        owner = np.repeat([k for k, r in enumerate(reasons) if r is None], [len(x) for x in lifts])
+        res = world.check(waypoints[:, :n_R], waypoints[:, n_R:], include_head_part=True, include_positioner=True)
+        for i in np.flatnonzero(res.collides)[::-1]:  # the first colliding waypoint of each lift wins
+            reasons[owner[i]] = res.pair_names[res.pair[i]]
+    return reasons
