@@ -6,9 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fpcell.core.digest import digest_file
 from fpcell.core.errors import ArtefactError
 from fpcell.io import Envelope, write_npz
+from fpcell.io.atomic import display_name
 from fpcell.io.npz import read_npz_digested
+from fpcell.io.validate import Members
 
 KIND = "path"
 SCHEMA = (1, 0)
@@ -62,16 +65,40 @@ def read_path(path) -> PathArtefact:
 def read_path_digested(path) -> tuple[PathArtefact, str]:
     """``read_path`` and the digest of the bytes read (one read, so stdin works too)."""
     envelope, arrays, digest = read_npz_digested(path, KIND, SCHEMA[0])
-    missing = [k for k in POINT_ARRAYS + COURSE_ARRAYS + PLY_ARRAYS if k not in arrays]
-    if missing:
-        raise ArtefactError(f"{path}: path artefact lacks arrays {', '.join(missing)}; re-run fp-path")
+    m = Members(display_name(path), "fp-path")
+    frames = arrays.get("frames")
+    m.frames("frames", frames)
+    n = len(frames)
+    for key in POINT_ARRAYS[1:]:
+        m.finite(key, m.array(key, arrays.get(key), "f", (n,)))
+    course_id = arrays.get("course_id")
+    ids = m.unique_ids("course_id", course_id)
+    c = len(ids)
+    if c == 0:
+        raise m.fail("course_id", "the path has no course")
+    start = m.array("course_start", arrays.get("course_start"), "iu", (c + 1,))
+    if start[0] != 0 or start[-1] != n:
+        raise m.fail("course_start", f"runs from {start[0]} to {start[-1]}, not from 0 to the {n} frames")
+    m.increasing("course_start", start)
+    plies = m.unique_ids("ply_name", arrays.get("ply_name"))
+    m.array("ply_method", arrays.get("ply_method"), "U", (len(plies),))
+    m.finite("ply_angle", m.array("ply_angle", arrays.get("ply_angle"), "f", (len(plies),)))
+    m.within("course_ply", m.array("course_ply", arrays.get("course_ply"), "iu", (c,)), 0, len(plies), " (plies)")
+    m.array("course_closed", arrays.get("course_closed"), "b", (c,))
+    m.field("inputs", envelope.inputs, "part", str)
     art = PathArtefact(envelope, **{k: arrays[k] for k in POINT_ARRAYS + COURSE_ARRAYS + PLY_ARRAYS})
-    n, c = len(art.frames), art.n_courses
-    ok = (art.frames.shape == (n, 4, 4) and all(len(getattr(art, k)) == n for k in POINT_ARRAYS)
-          and len(art.course_start) == c + 1 and art.course_start[0] == 0 and art.course_start[-1] == n
-          and np.all(np.diff(art.course_start) > 0)
-          and all(len(getattr(art, k)) == c for k in COURSE_ARRAYS[1:])
-          and np.all((art.course_ply >= 0) & (art.course_ply < len(art.ply_name))))
-    if not ok:
-        raise ArtefactError(f"{path}: path artefact arrays are inconsistent (corrupt); re-run fp-path")
     return art, digest
+
+
+def check_path_cell(art: PathArtefact, path, cell) -> None:
+    """Refuse a path made for another part or cell than `cell` (ArtefactError): its recorded part
+    digest must be the cell's part mesh, and its cell digest, if recorded (fp-path --cell), the cell's."""
+    name = display_name(path)
+    part = digest_file(cell.part.mesh_file)
+    if art.envelope.inputs.get("part") != part:
+        raise ArtefactError(f"{name}: inputs.part: the path was made on another part than {cell.reference}'s "
+                            f"{cell.part.mesh_file.name} (part digest differs); re-run fp-path --cell {cell.reference}")
+    made_for = art.envelope.inputs.get("cell")
+    if made_for is not None and made_for != cell.digest:
+        raise ArtefactError(f"{name}: inputs.cell: the path was made for another cell, or before the cell "
+                            f"{cell.reference} changed (cell digest differs); re-run fp-path --cell {cell.reference}")

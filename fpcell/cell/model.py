@@ -107,6 +107,11 @@ class Robot(Mechanism):
         from fpcell.kinematics import planar2r
         return planar2r.fk(self.kinematics.l1, self.kinematics.l2, q)
 
+    @property
+    def branches(self) -> int:
+        """Number of IK branches B (8 for OPW, 2 for planar 2R)."""
+        return 8 if self.kinematics_type == "opw" else 2
+
     def ik(self, T_rbase_flange: np.ndarray) -> np.ndarray:
         """Analytic IK: flange poses (N, 4, 4) → joint values (N, B, J), NaN rows for missing
         branches (B = 8 for OPW, 2 for planar 2R, which uses only the position)."""
@@ -152,12 +157,23 @@ class Cell:
 
 
 def artefact_cell(input_file: str, envelope, rerun: str) -> "Cell":
-    """The cell an artefact was made for (``envelope.summary["cell"]``); ArtefactError naming
-    the file if the cell's files changed since (digest differs), telling which stages to re-run."""
-    cell = load_cell(envelope.summary["cell"])
+    """The cell an artefact was made for (``envelope.summary["cell"]``, a cell name or directory).
+    ArtefactError naming the file and the field if the artefact names no cell, a cell that is not
+    found, or a cell whose files changed since (``inputs.cell`` digest differs), telling which
+    stages to re-run."""
+    name = envelope.summary.get("cell")
+    if not isinstance(name, str) or not name:
+        problem = "missing" if name is None else f"{name!r} is not a cell name"
+        raise ArtefactError(f"{input_file}: summary.cell: {problem}; re-run {rerun}")
+    try:
+        directory = resolve_cell_dir(name)
+    except ConfigError as e:
+        raise ArtefactError(f"{input_file}: summary.cell: the artefact was made for the cell {name!r}, which is "
+                            f"not found ({e})") from None
+    cell = load_cell(directory)
     if cell.digest != envelope.inputs.get("cell"):
-        raise ArtefactError(f"{input_file}: the cell {cell.reference} changed since this artefact was made "
-                            f"(digest differs); re-run {rerun}")
+        raise ArtefactError(f"{input_file}: inputs.cell: the cell {cell.reference} changed since this artefact was "
+                            f"made, or the artefact was made from another cell (digest differs); re-run {rerun}")
     return cell
 
 

@@ -25,7 +25,7 @@ def main(path_file, output, cell_name, allow_infeasible, jobs, plot_file, config
          verbose, quiet):
     """Sample the positioner, solve every IK branch, and classify every node of PATH.npz as OK,
     NO_IK, JOINT_LIMIT, SINGULAR, COLLISION or UNCHECKED; write OUTPUT (graph.npz)."""
-    from fpcell.cam.artefact import read_path_digested
+    from fpcell.cam.artefact import check_path_cell, read_path_digested
     from fpcell.cell.model import load_cell
     from fpcell.config import stage_section
     from fpcell.graph.artefact import write_graph
@@ -37,6 +37,7 @@ def main(path_file, output, cell_name, allow_infeasible, jobs, plot_file, config
     if dump_config:
         return echo_config(("graph",), config_file, cell, overrides)
     path, path_digest = read_path_digested(path_file)
+    check_path_cell(path, path_file, cell)
     section, sources = stage_section("graph", config_file, cell, overrides)
     art, infeasible, timing = build_graph(path, path_digest, cell, section, sources,
                                           progress=lambda msg: progress(f"fp-graph: {msg}", quiet), jobs=jobs)

@@ -21,16 +21,15 @@ from fpcell.core.errors import InfeasibleError, UsageError
 def main(graph_file, output, plot_file, jobs, config_file, overrides, dump_config, as_json, verbose, quiet):
     """Plan every course of GRAPH.npz (stage I on its grid, stage II bands, lazy collision
     loop) and write the trajectory to OUTPUT (plan.mcap)."""
-    from fpcell.cell.model import artefact_cell
     from fpcell.config import stage_section
-    from fpcell.graph.artefact import read_graph_digested
+    from fpcell.graph.artefact import graph_cell, read_graph_digested
     from fpcell.io import write_trajectory
     from fpcell.plan.pipeline import build_plan
 
     if output == "-" and as_json:
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
     graph, graph_digest = read_graph_digested(graph_file)
-    cell = artefact_cell(graph_file, graph.envelope, "fp-graph")
+    cell = graph_cell(graph, graph_file)
     if dump_config:
         return echo_config(("plan", "transit"), config_file, cell, overrides)
     section, sources = stage_section("plan", config_file, cell, overrides)

@@ -4,7 +4,7 @@ import click
 
 from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, jobs_option,
                                output_option, progress, reports_errors, version_option, warn)
-from fpcell.core.errors import ArtefactError, InfeasibleError, UsageError
+from fpcell.core.errors import InfeasibleError, UsageError
 
 
 @click.command(cls=StageCommand, context_settings={"help_option_names": ["-h", "--help"]})
@@ -23,18 +23,13 @@ def main(plan_file, output, plot_file, allow_violations, jobs, config_file, over
          quiet):
     """Smooth the positioner profile of every course of PLAN.mcap, retime it (seed 001 time-jerk
     optimal cubic splines), verify it on dense samples and write the trajectory to OUTPUT (traj.mcap)."""
-    from fpcell.cell.model import artefact_cell
     from fpcell.config import stage_section
-    from fpcell.io import read_trajectory_digested, write_trajectory
-    from fpcell.motion.pipeline import PLAN_FIELDS, PLAN_KIND, PLAN_MAJOR, build_trajectory
+    from fpcell.io import write_trajectory
+    from fpcell.motion.pipeline import build_trajectory, read_plan
 
     if output == "-" and as_json:
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
-    plan, plan_digest = read_trajectory_digested(plan_file, PLAN_KIND, PLAN_MAJOR)
-    missing = [k for k in PLAN_FIELDS if k not in plan.point_data]
-    if missing:
-        raise ArtefactError(f"{plan_file}: the plan lacks {', '.join(missing)} (written by an older fp-plan); re-run fp-plan")
-    cell = artefact_cell(plan_file, plan.envelope, "fp-graph and fp-plan")
+    plan, plan_digest, cell = read_plan(plan_file)
     if dump_config:
         return echo_config(("smooth",), config_file, cell, overrides)
     section, sources = stage_section("smooth", config_file, cell, overrides)

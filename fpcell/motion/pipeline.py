@@ -17,14 +17,18 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from fpcell.cell.model import Cell
+from fpcell.cell.model import Cell, artefact_cell
 from fpcell.core import se3
 from fpcell.core.digest import digest_json
+from fpcell.core.errors import ConfigError
 from fpcell.core.fields import SourceMap
 from fpcell.graph.build import T_TASK_TCP
 from fpcell.graph.config import graph_config
 from fpcell.graph.status import Status
-from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
+from fpcell.io import Envelope, JointSeries, TrajectoryArtefact, read_trajectory_digested
+from fpcell.io.atomic import display_name
+from fpcell.io.trajectory_checks import check_trajectory
+from fpcell.io.validate import Members
 from fpcell.motion.certificate import Certificate, certify, combined, interval_bounds
 from fpcell.motion.config import SmoothConfig, smooth_config
 from fpcell.motion.profile import apply_profile, smooth_profile
@@ -77,6 +81,24 @@ class PieceResult:
     verification: Verification
     planned_time: float
     certificate: Certificate
+
+
+def read_plan(path) -> tuple[TrajectoryArtefact, str, Cell]:
+    """A plan artefact ("-" = stdin), the digest of its bytes and the cell it was made for, its
+    members checked against that cell (`check_trajectory`) and its recorded plan and graph
+    configs readable; ArtefactError (exit 4) naming the file and the member otherwise."""
+    name = display_name(path)
+    plan, digest = read_trajectory_digested(path, PLAN_KIND, PLAN_MAJOR)
+    cell = artefact_cell(name, plan.envelope, "fp-graph and fp-plan")
+    check_trajectory(plan, name, cell, "fp-plan", "graph", PLAN_FIELDS, starts_on_course=True)
+    m = Members(name, "fp-plan")
+    for key, parse in (("plan", lambda s: plan_config(s, "config.plan")),
+                       ("graph", lambda s: graph_config(s, cell, "config.graph"))):
+        try:
+            parse(m.field("config", plan.envelope.config, key, dict))
+        except ConfigError as e:
+            raise m.fail(f"config.{key}", str(e)) from None
+    return plan, digest, cell
 
 
 def pieces(plan: TrajectoryArtefact) -> list[Piece]:

@@ -15,6 +15,7 @@ from fpcell.core.errors import ArtefactError, ConfigError, InfeasibleError, Usag
 from fpcell.io.atomic import display_name
 from fpcell.io.envelope import producer
 from fpcell.io.trajectory import TrajectoryArtefact
+from fpcell.io.trajectory_checks import check_trajectory
 from fpcell.io.trajectory_mcap import read_trajectory_digested
 from fpcell.post.config import Dialect, Mode, PostConfig, post_config
 from fpcell.post.krl import write_krl
@@ -32,26 +33,20 @@ EXTENSIONS = {Dialect.RAPID: (".mod",), Dialect.KRL: (".src", ".dat")}
 
 
 def read_input(path: str) -> tuple[TrajectoryArtefact, str, Cell]:
-    """The traj artefact, the digest of its bytes and its cell (checked against the recorded digest)."""
+    """The traj artefact, the digest of its bytes and its cell (checked against the recorded digest),
+    its members checked against that cell (`check_trajectory`); ArtefactError naming the member."""
     name = display_name(path)
     art, digest = read_trajectory_digested(path, "traj", 1)
-    if not isinstance(art.envelope.summary.get("cell"), str):
-        raise ArtefactError(f"{name}: the envelope names no cell (summary.cell); re-run fp-smooth")
     cell = artefact_cell(name, art.envelope, "the pipeline from fp-graph")
-    if art.joint_names != cell.joint_names:
-        raise ArtefactError(f"{name}: joints {', '.join(art.joint_names)} are not the cell's "
-                            f"{', '.join(cell.joint_names)}")
-    if art.samples is None or art.samples.qd is None or art.samples.n < 2:
-        raise ArtefactError(f"{name}: no dense samples with velocities; give fp-smooth's traj.mcap")
     c = art.course
     gap = np.flatnonzero((c[:-1] >= 0) & (c[1:] >= 0) & (c[:-1] != c[1:]))
     if gap.size:
         a, b = art.course_ids[c[gap[0]]], art.course_ids[c[gap[0] + 1]]
         raise ArtefactError(f"{name}: courses {a} and {b} are not joined by a transit (the robot would jump "
                             "between them); plan with plan.transits: true")
-    branch = art.point_data.get("branch")
-    if branch is None or branch.shape != (art.knots.n,):
-        raise ArtefactError(f"{name}: point_data 'branch' (one IK branch per knot) is missing")
+    check_trajectory(art, name, cell, "fp-smooth", "plan", ("branch",))
+    if art.samples is None or art.samples.qd is None or art.samples.n < 2:
+        raise ArtefactError(f"{name}: no dense samples with velocities; give fp-smooth's traj.mcap")
     if cell.robot.kinematics_type != "opw":
         raise ConfigError(f"{cell.directory / 'cell.yaml'}:robot.kinematics: fp-post writes programs for "
                           "6-axis (OPW) robots only, this cell has a planar 2R arm")
