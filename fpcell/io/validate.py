@@ -60,9 +60,10 @@ class Members:
         ORTHONORMAL_TOL), bottom row 0 0 0 1."""
         self.array(member, value, "f", (None, 4, 4))
         self.finite(member, value)
-        R = value[:, :3, :3]
-        error = np.abs(np.swapaxes(R, 1, 2) @ R - np.eye(3)).max(axis=(1, 2), initial=0.0)
-        error = np.maximum(error, np.abs(np.linalg.det(R) - 1.0) if len(R) else error)
+        x, y, z = value[:, :3, 0], value[:, :3, 1], value[:, :3, 2]
+        gram = [np.einsum("ij,ij->i", a, b) - (a is b) for a, b in ((x, x), (y, y), (z, z), (x, y), (x, z), (y, z))]
+        det = np.einsum("ij,ij->i", np.cross(x, y), z)
+        error = np.maximum(np.abs(np.stack(gram, axis=1)).max(axis=1, initial=0.0), np.abs(det - 1.0))
         bad = np.flatnonzero(error > ORTHONORMAL_TOL)
         if bad.size:
             raise self.fail(member, f"{bad.size} frames are not rotations (first {bad[0]}: |RᵀR − I|, |det R − 1| "
