@@ -50,13 +50,12 @@ def check_trajectory(art: TrajectoryArtefact, name: str, cell, rerun: str, upstr
         m.within("point_data.branch", branch, 0, cell.robot.branches, f" (IK branches of {cell.reference})")
     if "T_part_task" in data:
         m.frames("point_data.T_part_task", m.array("point_data.T_part_task", data["T_part_task"], "f", (n, 4, 4)))
-    if "tcp_speed_max" in data:  # of the interval into each knot: none into a piece's first knot
+    if "tcp_speed_max" in data:  # of the interval into each knot: the lay-down cap along a course
         cap = m.array("point_data.tcp_speed_max", data["tcp_speed_max"], "f", (n,))
-        inner = np.r_[False, c[1:] == c[:-1]]
-        m.finite("point_data.tcp_speed_max", cap[inner])
         m.finite("point_data.tcp_speed_max", cap, allow_inf=True)
-        if np.any(cap[inner] <= 0):
-            raise m.fail("point_data.tcp_speed_max", "a TCP speed cap is not > 0 m/s")
+        laid = np.r_[False, (c[1:] == c[:-1]) & (c[1:] >= 0)]
+        if np.any(~np.isfinite(cap[laid])) or np.any(cap[1:] <= 0):
+            raise m.fail("point_data.tcp_speed_max", "a TCP speed cap is not > 0 m/s (and finite along a course)")
     for key, lo, hi in (("node", -1, np.iinfo(np.int64).max), ("bottleneck", -1, len(cell.joint_names) + 1)):
         if key in data:
             m.within(f"point_data.{key}", m.array(f"point_data.{key}", data[key], "iu", (n,)), lo, hi)
