@@ -31,9 +31,12 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 from forge import (KINDS, PROGRAMS, Run, edit_npz, edit_trajectory, invoke, make_inputs, run_stage, with_point_data,  # noqa: E402
                    with_summary)
+from fpcell.cell.model import artefact_cell  # noqa: E402
 from fpcell.cli.info import main as fp_info  # noqa: E402
-from fpcell.graph.artefact import read_graph  # noqa: E402
+from fpcell.graph.artefact import graph_cell, read_graph  # noqa: E402
 from fpcell.io import JointSeries, read_trajectory  # noqa: E402
+from fpcell.io.trajectory_checks import check_trajectory  # noqa: E402
+from fpcell.motion.pipeline import read_plan  # noqa: E402
 from post_cases import files_of, without_trajectory_digest  # noqa: E402
 
 CATEGORIES = ("truncate", "byte flip", "delete member", "dtype", "shape", "index", "NaN/inf", "frames",
@@ -63,10 +66,12 @@ class Row:
 
 
 def _npz(kind: str):
+    """Whether artefacts of `kind` are .npz files (else MCAP)."""
     return KINDS[kind][0].endswith(".npz")
 
 
 def _mutate_bytes(rng, data: bytes, category: str) -> bytes:
+    """`data` cut at a random length (truncate) or with 1–4 random bytes flipped."""
     if category == "truncate":
         return data[: int(rng.integers(0, len(data)))]
     out = bytearray(data)
@@ -76,11 +81,13 @@ def _mutate_bytes(rng, data: bytes, category: str) -> bytes:
 
 
 def _pick(rng, names):
+    """One of `names` (sorted first, so the draw depends on the seed only), None if empty."""
     names = sorted(names)
     return names[int(rng.integers(len(names)))] if names else None
 
 
 def _dtype(rng, a: np.ndarray) -> np.ndarray:
+    """`a` as another dtype (float32, int8, int64, uint8, bool, complex, str)."""
     target = [np.float32, np.int8, np.int64, np.uint8, bool, np.complex128, str][int(rng.integers(7))]
     try:
         with np.errstate(invalid="ignore"):
@@ -90,6 +97,7 @@ def _dtype(rng, a: np.ndarray) -> np.ndarray:
 
 
 def _shape(rng, a: np.ndarray) -> np.ndarray:
+    """`a` as 0-d, flattened, one row short, with an axis more, transposed (or doubled) or empty."""
     choice = int(rng.integers(6))
     if choice == 0:
         return np.array(a.flat[0] if a.size else 0)
@@ -105,6 +113,7 @@ def _shape(rng, a: np.ndarray) -> np.ndarray:
 
 
 def _index(rng, a: np.ndarray) -> np.ndarray:
+    """`a` with one value set to −1, −2, n, n + 1, 10⁶ or 2³¹ − 1 (n: its length; clipped to the dtype)."""
     a = a.copy()
     if a.size:
         n = max(a.shape[0], 1)
@@ -115,6 +124,7 @@ def _index(rng, a: np.ndarray) -> np.ndarray:
 
 
 def _nonfinite(rng, a: np.ndarray) -> np.ndarray | None:
+    """`a` (float) with one value NaN, inf or −inf; None if it holds no floats."""
     if a.dtype.kind != "f" or not a.size:
         return None
     a = a.copy()
@@ -123,6 +133,7 @@ def _nonfinite(rng, a: np.ndarray) -> np.ndarray | None:
 
 
 def _frames(rng, f: np.ndarray) -> np.ndarray:
+    """Frames (n, 4, 4) with one sheared, scaled, reflected, off in its bottom row or with two axes swapped."""
     f = f.copy()
     eps = [1e-8, 1e-6, 1e-3][int(rng.integers(3))]
     i = int(rng.integers(len(f)))
@@ -276,12 +287,16 @@ def _trajectory_mutant(rng, category, kind, src, dst):
 
 
 def _readable(kind: str, out: Path, honest: dict | None) -> str | None:
-    """Why an accepted run's output is not what the next stage reads (None if it is)."""
+    """Why an accepted run's output is not what the next stage reads (None if it is): its reader's
+    checks fail, or fp-post wrote another program than of the unforged trajectory (`honest`)."""
     try:
         if kind == "path":
-            read_graph(out / "output")
-        elif kind in ("graph", "plan"):
-            read_trajectory(out / "output", "plan" if kind == "graph" else "traj", 1)
+            graph_cell(read_graph(out / "output"), out / "output")
+        elif kind == "graph":
+            read_plan(out / "output")
+        elif kind == "plan":
+            art = read_trajectory(out / "output", "traj", 1)
+            check_trajectory(art, "output", artefact_cell("output", art.envelope, "fp-smooth"), "fp-smooth", "plan")
         elif without_trajectory_digest(files_of(out / "program")) != honest:
             return "unsafe program: differs from the unforged trajectory's"
     except Exception as e:  # any failure to read back is a mixed output
@@ -290,6 +305,7 @@ def _readable(kind: str, out: Path, honest: dict | None) -> str | None:
 
 
 def _alarm(signum, frame):
+    """SIGALRM handler of the per-run timeout."""
     raise Hang()
 
 

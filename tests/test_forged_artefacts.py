@@ -86,6 +86,12 @@ def nan_at(i):
     return change
 
 
+def one_status_changed(status):
+    out = status.copy()
+    out[3, 0, 0] = (out[3, 0, 0] + 1) % 6  # e.g. a colliding node now reads OK; the counts are stale
+    return out
+
+
 def no_courses(env, arrays):
     arrays = {k: v for k, v in arrays.items() if not k.startswith("c000.")}
     arrays["course_id"] = arrays["course_id"][:0]
@@ -127,6 +133,7 @@ NPZ_CASES = [  # (id, kind, edit, member named in the message)
     ("graph q_R of 3 joints", "graph", array_edit("c000.q_R", lambda a: np.concatenate([a, a[..., :1]], axis=3)),
      "c000.q_R"),
     ("graph counts not adding up", "graph", array_edit("c000.counts", lambda a: a * 2), "c000.counts"),
+    ("graph a node's status changed", "graph", array_edit("c000.status", one_status_changed), "c000.counts"),
     ("graph lacks pair", "graph", arrays_edit(**{"c000.pair": None}), "c000.pair"),
     ("graph without inputs.path", "graph", lambda env, arrays: (dataclasses.replace(
         env, inputs={k: v for k, v in env.inputs.items() if k != "path"}), arrays), "inputs.path"),

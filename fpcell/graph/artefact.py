@@ -123,8 +123,11 @@ def _course(m: Members, prefix: str, arrays: dict, cid: str, backwards: bool, si
     pair = m.array(prefix + "pair", arrays.get(prefix + "pair"), "i", nodes)
     m.within(prefix + "pair", pair, -1, pairs, " (pair_names; -1 = none)")
     counts = m.array(prefix + "counts", arrays.get(prefix + "counts"), "iu", (n, len(STATUS_NAMES)))
-    if np.any(counts.sum(axis=1) != size * nodes[2]):
-        raise m.fail(prefix + "counts", "the per-point status counts do not add up to the nodes of a task point")
+    S = len(STATUS_NAMES)
+    found = np.bincount((np.arange(n)[:, None] * S + status.reshape(n, -1)).ravel(), minlength=n * S).reshape(n, S)
+    wrong = np.flatnonzero(np.any(counts != found, axis=1))
+    if wrong.size:
+        raise m.fail(prefix + "counts", f"the status counts of task point {wrong[0]} are not those of its nodes")
     return CourseGraph(cid, path_index, arrays[prefix + "frames"], q_R, status, turns, pair, counts, backwards)
 
 
