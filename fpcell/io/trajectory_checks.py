@@ -25,7 +25,6 @@ def check_trajectory(art: TrajectoryArtefact, name: str, cell, rerun: str, upstr
     if not art.course_ids:
         raise m.fail("course_ids", "the trajectory has no course")
     n = art.knots.n
-    m.finite("knots.t", art.knots.t)
     c, task = art.course, art.task_index
     _pieces(m, c, len(art.course_ids), starts_on_course)
     off = np.flatnonzero((c < 0) & (task >= 0))
