@@ -231,7 +231,8 @@ def test_a_path_of_another_cell_is_refused(inputs, tmp_path):
 
 
 def test_inputs_made_before_the_cell_changed_are_refused(tmp_path):
-    """Every stage compares the cell digest its input records with the cell's files now."""
+    """Every stage after fp-graph compares the cell digest its input records with the cell's files
+    now; fp-graph keeps a path whose part is unchanged."""
     planar = copied_cell("planar-2r", tmp_path / "planar")
     made = {}
     r = invoke(fp_path, "--cell", planar, "-o", tmp_path / "path.npz")
@@ -248,12 +249,9 @@ def test_inputs_made_before_the_cell_changed_are_refused(tmp_path):
         with open(cell / "cell.yaml", "a") as f:
             f.write("# changed after the artefacts were made\n")
     for kind, file in made.items():
-        if kind == "path":  # fp-graph takes the cell from --cell
-            out = tmp_path / "out-path"
-            out.mkdir()
-            r = invoke(fp_graph, file, "--cell", planar, "-o", out / "graph.npz")
-            assert r.exit_code == 4 and "inputs.cell: the path was made for another cell, or before the cell" in r.output
-            assert not list(out.iterdir())
+        if kind == "path":  # a path depends on the part alone (another part: the test above)
+            r = invoke(fp_graph, file, "--cell", planar, "-o", tmp_path / "out-path.npz")
+            assert r.exit_code == 0, r.output
             continue
         line = refused(run_stage(kind, file, tmp_path / f"out-{kind}"), kind, file, "inputs.cell")
         assert "changed since this artefact was made" in line

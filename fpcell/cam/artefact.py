@@ -91,14 +91,12 @@ def read_path_digested(path) -> tuple[PathArtefact, str]:
 
 
 def check_path_cell(art: PathArtefact, path, cell) -> None:
-    """Refuse a path made for another part or cell than `cell` (ArtefactError): its recorded part
-    digest must be the cell's part mesh, and its cell digest, if recorded (fp-path --cell), the cell's."""
-    name = display_name(path)
+    """Refuse a path made on another part than `cell`'s (ArtefactError): its recorded part digest
+    must be the cell's part mesh. A path is in the part's frame and depends on nothing else of the
+    cell (its own config is recorded with it), so a cell whose robot, positioner or process.yaml
+    changed keeps its paths; the later artefacts record the whole cell's digest."""
     part = digest_file(cell.part.mesh_file)
     if art.envelope.inputs.get("part") != part:
-        raise ArtefactError(f"{name}: inputs.part: the path was made on another part than {cell.reference}'s "
-                            f"{cell.part.mesh_file.name} (part digest differs); re-run fp-path --cell {cell.reference}")
-    made_for = art.envelope.inputs.get("cell")
-    if made_for is not None and made_for != cell.digest:
-        raise ArtefactError(f"{name}: inputs.cell: the path was made for another cell, or before the cell "
-                            f"{cell.reference} changed (cell digest differs); re-run fp-path --cell {cell.reference}")
+        raise ArtefactError(f"{display_name(path)}: inputs.part: the path was made on another part than "
+                            f"{cell.reference}'s {cell.part.mesh_file.name} (part digest differs); "
+                            f"re-run fp-path --cell {cell.reference}")
