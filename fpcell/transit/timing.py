@@ -1,7 +1,8 @@
 """Timing of a transit with the fp-smooth time scaling (seed 001 §III.F–H, ``fpcell.motion``).
 
-Retract, path and approach are each a rest-to-rest, jerk-limited clamped cubic spline (the robot
-stops on the retract point and on the approach point, and the courses end and start at rest):
+Retract, path and approach are each a rest-to-rest, jerk-limited clamped cubic spline with zero
+end accelerations (the robot stops on the retract point and on the approach point, and the
+courses end and start at rest):
 
 - retract and approach through their waypoints, time-optimal under the joint limits, then slowed
   uniformly until the TCP's peak speed is at most the approach speed;
@@ -62,10 +63,10 @@ def time_transit(cell: Cell, world: CollisionWorld, transit: Transit, cfg: Trans
 
 
 def _retime(q: np.ndarray, limits: JointLimits) -> CubicSpline:
-    """Time-optimal rest-to-rest spline through knots q (k, J), intervals started from the
-    slowest joint's time."""
+    """Time-optimal rest-to-rest spline through knots q (k, J), velocity and acceleration 0 at
+    both ends (as fp-smooth joins its pieces), intervals started from the slowest joint's time."""
     h0 = np.maximum((np.abs(np.diff(q, axis=0)) / limits.velocity).max(axis=1), 1e-3)
-    return retime(q, limits, h0).spline
+    return retime(q, limits, h0, zero_end_acceleration=True).spline
 
 
 def _time_lift(cell: Cell, q: np.ndarray, limits: JointLimits, speed: float) -> CubicSpline:
