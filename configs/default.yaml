@@ -57,8 +57,8 @@ smooth:                         # fp-smooth: positioner-profile smoothing, jerk-
     basis_spacing: [30, 10, 5]  # passes of the optimiser: knots per coefficient of log h (finer = slower, shorter)
   verify:                       # dense verification of the final trajectory (always on)
     sample_period_s: 0.001      # s, > 0 and <= 0.004 (between the knots too, not only at them)
-    path_tolerance_mm: 0.5      # TCP position off the course polyline between task points
-    angle_tolerance_deg: 1.0    # TCP orientation off the interpolated task frame
+    path_tolerance_mm: 0.25     # TCP position off the course polyline between task points (process: ≤ 0.5)
+    angle_tolerance_deg: 0.25   # TCP orientation off the interpolated task frame (process: ≤ 0.5)
     collision: true             # check every sample against the cell's collision model
 
 post:                           # fp-post: RAPID / KRL programs (docs/post.md)
