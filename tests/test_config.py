@@ -40,7 +40,7 @@ def test_defaults_alone(defaults):
 def layers(defaults, tmp_path):
     """A cell process file and a user file, each giving some keys of graph (and other sections)."""
     cell = tmp_path / "process.yaml"
-    cell.write_text("graph: {step_deg: 2, collision: lazy, nested: {margin: 0.2}}\npath: {anything: 1}\n")
+    cell.write_text("graph: {step_deg: 2, collision: lazy, nested: {margin: 0.2}}\nplan: {algorithm: velocity}\n")
     user = tmp_path / "user.yaml"
     user.write_text("graph: {collision: exact, branches: [5]}\nplan: {algorithm: exact}\n")
     return dict(defaults_file=defaults, cell_process_file=cell, config_file=user)

@@ -5,8 +5,11 @@ a stage's typed config checks their items). The defaults live in ``configs/defau
 (shipped inside the package as ``fpcell/config/default.yaml``). Every key a layer gives must
 exist in the defaults, with a value of the same type; a mistake is reported as
 ``<layer>: <section.key>: <problem>``, a ConfigError for a file and a UsageError for ``--set``.
+Numbers are read as YAML 1.2 reads them (`Loader`: ``1e3`` is 1000, not a string).
 """
 
+import difflib
+import re
 from pathlib import Path
 from typing import Any
 
@@ -19,15 +22,36 @@ DEFAULTS_PATH = Path(__file__).with_name("default.yaml")
 DEFAULTS_NAME = "configs/default.yaml"  # how messages name the shipped defaults
 
 
+class Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, but numbers as YAML 1.2 reads them: ``1e3`` and ``2E-5`` are floats
+    (YAML 1.1 wants a dot and a signed exponent, ``1.0e+3``, and reads ``1e3`` as a string)."""
+
+
+Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
+def parse(text: str) -> Any:
+    """YAML text as data (`Loader`)."""
+    return yaml.load(text, Loader=Loader)
+
+
 def read_yaml(path: str | Path) -> dict:
     """Parse a YAML file whose top level is a mapping; one-line ConfigError otherwise."""
     path = Path(path)
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as e:
         raise ConfigError(f"{path}: cannot read ({e.strerror}); check the path") from None
     try:
-        data = yaml.safe_load(text)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ConfigError(f"{path}: not UTF-8 text (byte 0x{raw[e.start]:02x} at offset {e.start}); "
+                          "save the config as UTF-8 YAML") from None
+    try:
+        data = parse(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark else ""
@@ -45,7 +69,7 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     if not sep or not key.strip() or "." not in key:
         raise UsageError(f"--set {item}: expected section.key=value, e.g. --set graph.step_deg=2")
     try:
-        value = yaml.safe_load(text) if text.strip() else ""
+        value = parse(text) if text.strip() else ""
     except yaml.YAMLError:
         value = text
     return key.strip().split("."), value
@@ -72,7 +96,7 @@ def _merge(base: Any, given: Any, where: str, layer: str, error: type[FpcellErro
         out = dict(base)
         for key, value in given.items():
             if key not in base:
-                raise error(f"{layer}: {where}.{key}: unknown key (known keys: {known})")
+                raise error(f"{layer}: {where}.{key}: unknown key (known keys: {known}){did_you_mean(key, base)}")
             out[key] = _merge(base[key], value, f"{where}.{key}", layer, error, keys)
         return out
     keys.append(where)
@@ -84,6 +108,21 @@ def _merge(base: Any, given: Any, where: str, layer: str, error: type[FpcellErro
     ):
         raise error(f"{layer}: {where}: expected {_type_name(base)} (e.g. {yaml_line(base)}), got {given!r}")
     return float(given) if isinstance(base, float) and not isinstance(given, bool) else given
+
+
+def did_you_mean(name: Any, known) -> str:
+    """``; did you mean 'path'?`` for the known name closest to a misspelt one, else ''."""
+    close = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def _check_sections(data: dict, defaults: dict, layer: str, error: type[FpcellError]) -> None:
+    """Every section of a layer is one of the defaults', with their keys and types."""
+    known = ", ".join(sorted(defaults))
+    for name, given in data.items():
+        if name not in defaults:
+            raise error(f"{layer}: unknown section '{name}' (known sections: {known}){did_you_mean(name, defaults)}")
+        _merge(defaults[name], given, name, layer, error, [])
 
 
 def _shown(path: str | Path) -> str:
@@ -103,7 +142,8 @@ def load_stage_section(
 ) -> tuple[dict, Sources]:
     """Effective config of one stage section as plain data, and the layer of each of its keys.
 
-    Every ``--set`` item is checked against the defaults, also those of other sections.
+    Every section of each file and every ``--set`` item is checked against the defaults, also
+    those of other stages (an unknown section or key is an error, with the closest known name).
     """
     defaults = read_yaml(defaults_file)
     if section not in defaults:
@@ -120,20 +160,18 @@ def load_stage_section(
     for file in (cell_process_file, config_file):
         if file is not None:
             data = read_yaml(file)
+            _check_sections({k: v for k, v in data.items() if k != section}, defaults, _shown(file), ConfigError)
             if section in data:
                 apply(data[section], _shown(file), ConfigError)
     for item in overrides:
         keys, value = parse_override(item)
-        if keys[0] not in defaults:
-            known = ", ".join(sorted(defaults))
-            raise UsageError(f"--set {item}: unknown section '{keys[0]}' (known sections: {known})")
         patch: Any = value
         for key in reversed(keys[1:]):
             patch = {key: patch}
         if keys[0] == section:
             apply(patch, f"--set {item}", UsageError)
         else:
-            _merge(defaults[keys[0]], patch, keys[0], f"--set {item}", UsageError, [])
+            _check_sections({keys[0]: patch}, defaults, f"--set {item}", UsageError)
     return effective, sources
 
 
