@@ -46,11 +46,16 @@ def load_part_mesh(path: str | Path, scale: float = 1.0) -> PartMesh:
         raise ConfigError(f"{path}: cannot read the mesh ({type(e).__name__}: {e}); export it again") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise ConfigError(f"{path}: the mesh has no triangles; export the part surface as a triangle mesh")
-    mesh = trimesh.Trimesh(np.asarray(loaded.vertices, float) * scale, np.asarray(loaded.faces), process=True)
+    vertices = np.asarray(loaded.vertices, float)
+    bad = ~np.isfinite(vertices).all(axis=1)
+    if bad.any():  # before trimesh's processing, which drops them with their faces
+        raise ConfigError(f"{path}: {int(bad.sum())} of {len(vertices)} vertices have non-finite coordinates (NaN or "
+                          f"inf; the first is vertex {int(np.argmax(bad))}); export the mesh again")
+    mesh = trimesh.Trimesh(vertices * scale, np.asarray(loaded.faces), process=True)
     warnings = []
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise ConfigError(f"{path}: the mesh has non-finite vertex coordinates; export it again")
     degenerate = mesh.area_faces <= DEGENERATE_AREA_M2
+    if degenerate.all():
+        raise ConfigError(f"{path}: all {len(loaded.faces)} triangles have zero area; export the part surface again")
     if degenerate.any():
         warnings.append(f"{path}: dropped {int(degenerate.sum())} degenerate (zero-area) triangles")
         mesh.update_faces(~degenerate)
