@@ -24,13 +24,14 @@ def test_defaults_in_si(section):
 
 
 @pytest.mark.parametrize("key, value, message", [
-    ("retract_mm", 0, "default.yaml:transit.retract_mm: expected a number > 0, got 0"),
+    ("retract_mm", 0, "default.yaml:transit.retract_mm: expected a number >= 1 and <= 1000 mm, got 0"),
     ("sequencing", "random", "default.yaml:transit.sequencing: expected one of given, same, alternate, chosen"),
     ("max_cell_mm", 10.0, "default.yaml:transit.max_cell_mm: expected at least min_cell_mm (50), got 10"),
     ("retract_step_mm", 80.0, "default.yaml:transit.retract_step_mm: expected at most retract_mm (50), got 80"),
-    ("orientation_window_deg", 90.0, "default.yaml:transit.orientation_window_deg: expected less than 90"),
-    ("max_replans", 2.5, "default.yaml:transit.max_replans: expected an integer >= 0, got 2.5"),
-    ("exact_max_courses", 20, "default.yaml:transit.exact_max_courses: expected at most 16"),
+    ("orientation_window_deg", 90.0,
+     "default.yaml:transit.orientation_window_deg: expected a number >= 0 and < 90 deg, got 90"),
+    ("max_replans", 2.5, "default.yaml:transit.max_replans: expected an integer from 0 to 1000, got 2.5"),
+    ("exact_max_courses", 20, "default.yaml:transit.exact_max_courses: expected an integer from 1 to 16, got 20"),
     ("speed", 1.0, "default.yaml:transit.speed: unknown key"),
 ])
 def test_bad_fields(section, key, value, message):

@@ -3,11 +3,15 @@
 SI inside: lengths in m, angles in rad.
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from fpcell.core.fields import Fields, SourceMap
+from fpcell.cam.mesh import MAX_PART_SIZE_M
+from fpcell.core.fields import Fields, SourceMap, describe
+
+MAX_PART_SIZE_MM = 1e3 * MAX_PART_SIZE_M  # lengths on a part beyond its largest size are no use
 
 METHODS = ("plane", "offset", "geodesic", "helix", "hoop")
 # method → its own keys (on top of name, method, angle_deg, rosette, boundary_m)
@@ -95,10 +99,11 @@ def path_config(section: dict, source: str | SourceMap = "config") -> PathConfig
     f = Fields(section, source, "path")
     region = f.sub("region")
     normal = _unit(region, "normal")
-    angles = (np.radians(region.number("min_angle_deg", nonnegative=True)),
-              np.radians(region.number("max_angle_deg", positive=True)))
-    if not angles[0] < angles[1] or angles[1] > np.pi + 1e-12:
+    angles = (region.number("min_angle_deg", nonnegative=True, below=180),
+              region.number("max_angle_deg", positive=True, maximum=180))
+    if not angles[0] < angles[1]:
         region.fail("expected 0 <= min_angle_deg < max_angle_deg <= 180")
+    angles = tuple(np.radians(angles))
     region.done()
     plies = tuple(_ply(p) for p in f.items("plies"))
     if not plies:
@@ -107,13 +112,13 @@ def path_config(section: dict, source: str | SourceMap = "config") -> PathConfig
     if len(set(names)) != len(names):
         f.fail(f"ply names must be unique, got {names}", "plies")
     cfg = PathConfig(
-        spacing=f.number("point_spacing_mm", positive=True) * 1e-3,
-        chord_tolerance=f.number("chord_tolerance_mm", positive=True) * 1e-3,
-        fit_tolerance=f.number("fit_tolerance_mm", positive=True) * 1e-3,
-        fit_angle_tolerance=np.radians(f.number("fit_tolerance_deg", positive=True)),
-        width=f.number("course_width_mm", positive=True) * 1e-3,
-        min_length=f.number("min_course_length_mm", nonnegative=True) * 1e-3,
-        min_steering_radius=f.number("min_steering_radius_mm", positive=True) * 1e-3,
+        spacing=f.number("point_spacing_mm", positive=True, maximum=1000) * 1e-3,
+        chord_tolerance=f.number("chord_tolerance_mm", positive=True, maximum=1000) * 1e-3,
+        fit_tolerance=f.number("fit_tolerance_mm", positive=True, maximum=1000) * 1e-3,
+        fit_angle_tolerance=np.radians(f.number("fit_tolerance_deg", positive=True, maximum=90)),
+        width=f.number("course_width_mm", minimum=1, maximum=2000) * 1e-3,
+        min_length=f.number("min_course_length_mm", nonnegative=True, maximum=MAX_PART_SIZE_MM) * 1e-3,
+        min_steering_radius=f.number("min_steering_radius_mm", positive=True, maximum=1e6) * 1e-3,
         steering_check=f.string("steering_check", choices=("warn", "error")),
         direction=f.string("direction", choices=("same", "alternate")),
         region_normal=normal, region_angles=angles, plies=plies)
@@ -132,7 +137,7 @@ def _unit(f: Fields, key: str) -> np.ndarray:
 def _ply(f: Fields) -> PlyConfig:
     name = f.string("name")
     method = f.string("method", choices=METHODS)
-    angle = np.radians(f.number("angle_deg"))
+    angle = np.radians(f.number("angle_deg", minimum=-360, maximum=360))
     ros = Rosette()
     if f.has("rosette"):
         r = f.sub("rosette")
@@ -146,7 +151,7 @@ def _ply(f: Fields) -> PlyConfig:
     if f.has("boundary_m"):
         pts = f.raw("boundary_m")
         ok = isinstance(pts, list) and len(pts) >= 3 and all(
-            isinstance(p, list) and len(p) == 2 and all(isinstance(v, (int, float)) for v in p) for p in pts)
+            isinstance(p, list) and len(p) == 2 and all(_finite(v) for v in p) for p in pts)
         if not ok:
             f.fail("expected a polygon of at least 3 [u, v] points in metres", "boundary_m")
         kw["boundary"] = np.asarray(pts, float)
@@ -156,26 +161,31 @@ def _ply(f: Fields) -> PlyConfig:
                    f"{', '.join(METHOD_KEYS[method]) or 'none'})", key)
     if method == "plane" and f.has("offsets_m"):
         offs = f.raw("offsets_m")
-        if not isinstance(offs, list) or not offs or not all(isinstance(v, (int, float)) for v in offs):
-            f.fail("expected a non-empty list of plane offsets in metres", "offsets_m")
+        if not isinstance(offs, list) or not offs or not all(_finite(v) and abs(v) <= MAX_PART_SIZE_M for v in offs):
+            f.fail(f"expected a non-empty list of plane offsets from -{MAX_PART_SIZE_M:g} to {MAX_PART_SIZE_M:g} m, "
+                   f"got {describe(offs)}", "offsets_m")
         kw["offsets"] = tuple(float(v) for v in offs)
     if method == "offset":
-        kw["max_courses"] = int(f.number("max_courses", 0, nonnegative=True))
+        kw["max_courses"] = f.integer("max_courses", 0, minimum=0, maximum=100_000)
     if method == "geodesic":
         kw["start"] = f.vector("start_m", 3) if f.has("start_m") else None
-        kw["count"] = int(f.number("count", 1, positive=True))
+        kw["count"] = f.integer("count", 1, minimum=1, maximum=100_000)
     if method in ("helix", "hoop") and f.has("axis"):
         a = f.sub("axis")
         kw["axis"] = Axis(a.vector("origin_m", 3) if a.has("origin_m") else None,
                           _unit(a, "direction") if a.has("direction") else None)
         a.done()
     if method == "helix":
-        kw["circuits"] = int(f.number("circuits", 0, nonnegative=True))
-        kw["start_phase"] = np.radians(f.number("start_phase_deg", 0.0))
+        kw["circuits"] = f.integer("circuits", 0, minimum=0, maximum=100_000)
+        kw["start_phase"] = np.radians(f.number("start_phase_deg", 0.0, minimum=-360, maximum=360))
         if abs(np.degrees(angle)) >= 89.0 or abs(np.degrees(angle)) < 1.0:
             f.fail("a helix needs a winding angle between 1 and 89 deg from the axis (use hoop for ~90)", "angle_deg")
     if method == "hoop":
-        kw["start"] = f.number("start_m") if f.has("start_m") else None
-        kw["end"] = f.number("end_m") if f.has("end_m") else None
+        kw["start"], kw["end"] = (f.number(k, minimum=-MAX_PART_SIZE_M, maximum=MAX_PART_SIZE_M) if f.has(k) else None
+                                  for k in ("start_m", "end_m"))
     f.done()
     return PlyConfig(name, method, angle, ros, **kw)
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)

@@ -83,16 +83,32 @@ class Fields:
             self.fail(f"expected true or false, got {describe(value)}", key)
         return value
 
-    def number(self, key: str, default: Any = _MISSING, *, positive: bool = False,
-               nonnegative: bool = False) -> float:
+    def number(self, key: str, default: Any = _MISSING, *, positive: bool = False, nonnegative: bool = False,
+               minimum: float | None = None, maximum: float | None = None, below: float | None = None,
+               what: str = "a number", note: str = "") -> float:
+        """A finite number in its documented range: ``> 0`` (positive), ``>= 0`` (nonnegative) or
+        ``>= minimum``, and ``<= maximum`` or ``< below``; the message gives the range in the key's
+        unit (``what`` names the quantity, ``note`` says why the range is what it is)."""
         value = self.raw(key, default)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            self.fail(f"expected a number, got {describe(value)}", key)
-        if positive and value <= 0:
-            self.fail(f"expected a number > 0, got {value}", key)
-        if nonnegative and value < 0:
-            self.fail(f"expected a number >= 0, got {value}", key)
+            self.fail(f"expected {what}, got {describe(value)}", key)
+        low = (">", 0) if positive else (">=", 0) if nonnegative else (">=", minimum) if minimum is not None else None
+        high = ("<=", maximum) if maximum is not None else ("<", below) if below is not None else None
+        bounds = [b for b in (low, high) if b is not None]
+        if not all(_holds(value, op, limit) for op, limit in bounds):
+            text = " and ".join(f"{op} {limit:g}" for op, limit in bounds) + unit_of(self.path(key), " ")
+            self.fail(f"expected {what} {text}{f' ({note})' if note else ''}, got {value:g}", key)
         return float(value)
+
+    def integer(self, key: str, default: Any = _MISSING, *, minimum: int = 0, maximum: int | None = None) -> int:
+        """A whole number (a count) from ``minimum`` to ``maximum``; ``2.0`` and ``1e3`` count, ``1.5`` does not."""
+        value = self.raw(key, default)
+        whole = (not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+                 and value == int(value))
+        if not whole or value < minimum or (maximum is not None and value > maximum):
+            bounds = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
+            self.fail(f"expected an integer {bounds}, got {describe(value)}", key)
+        return int(value)
 
     def vector(self, key: str, length: int, default: Any = _MISSING) -> np.ndarray:
         value = self.raw(key, default)
@@ -117,6 +133,25 @@ class Fields:
         unknown = sorted(set(self.data) - self.used)
         if unknown:
             self.fail("unknown key (check the spelling against the documented keys)", unknown[0])
+
+
+def _holds(value: float, op: str, limit: float) -> bool:
+    return {">": value > limit, ">=": value >= limit, "<=": value <= limit, "<": value < limit}[op]
+
+
+UNITS = (("_mm_s", "mm/s"), ("_deg_s", "deg/s"), ("_mm", "mm"), ("_deg", "deg"), ("_m", "m"), ("_s", "s"),
+         ("_kg", "kg"), ("_percent", "%"))
+
+
+def unit_of(key: str, sep: str = "") -> str:
+    """The unit of a dotted key, after ``sep`` ('' if none): that of the last name ending in a
+    unit (``path.point_spacing_mm`` → mm, ``plan.lay_down_speed_mm_s.max`` → mm/s)."""
+    for name in reversed(key.split(".")):
+        name = name.split("[", 1)[0]
+        unit = next((unit for suffix, unit in UNITS if name.endswith(suffix)), None)
+        if unit:
+            return sep + unit
+    return ""
 
 
 def describe(value: Any) -> str:

@@ -4,10 +4,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fpcell.core.fields import Fields, SourceMap
+from fpcell.core.fields import Fields, SourceMap, describe
 
 PROFILE_METHODS = ("spline", "poly5", "none")
 MAX_SAMPLE_PERIOD = 0.004  # s: the dense verification samples at least every 4 ms (not only at the knots)
+MAX_MIN_INTERVAL = 1.0     # s: a knot interval floor beyond this is no longer a floor
+MAX_BASIS_SPACING = 10_000
 
 
 @dataclass(frozen=True)
@@ -29,18 +31,16 @@ def smooth_config(section: dict, source: str | SourceMap) -> SmoothConfig:
     profile, timing, verify = f.sub("positioner_profile"), f.sub("timing"), f.sub("verify")
     cfg = SmoothConfig(
         profile_method=profile.string("method", choices=PROFILE_METHODS),
-        profile_tolerance=np.radians(profile.number("tolerance_deg", positive=True)),
-        time_weight=timing.number("time_weight", positive=True),
-        jerk_weight=timing.number("jerk_weight", nonnegative=True),
-        min_interval=timing.number("min_interval_s", positive=True),
+        profile_tolerance=np.radians(profile.number("tolerance_deg", positive=True, maximum=180)),
+        time_weight=timing.number("time_weight", positive=True, maximum=1e6),
+        jerk_weight=timing.number("jerk_weight", nonnegative=True, maximum=1e6),
+        min_interval=timing.number("min_interval_s", positive=True, maximum=MAX_MIN_INTERVAL),
         basis_spacing=_spacing(timing),
-        sample_period=verify.number("sample_period_s"),
-        path_tolerance=verify.number("path_tolerance_mm", positive=True) * 1e-3,
-        angle_tolerance=np.radians(verify.number("angle_tolerance_deg", positive=True)),
+        sample_period=verify.number("sample_period_s", positive=True, maximum=MAX_SAMPLE_PERIOD, what="a period",
+                                    note="the dense samples between the knots"),
+        path_tolerance=verify.number("path_tolerance_mm", positive=True, maximum=1000) * 1e-3,
+        angle_tolerance=np.radians(verify.number("angle_tolerance_deg", positive=True, maximum=180)),
         collision=verify.boolean("collision"))
-    if not 0 < cfg.sample_period <= MAX_SAMPLE_PERIOD:
-        verify.fail(f"expected a period > 0 and <= {MAX_SAMPLE_PERIOD:g} s (the dense samples between the knots), "
-                    f"got {cfg.sample_period:g}", "sample_period_s")
     for sub in (profile, timing, verify, f):
         sub.done()
     return cfg
@@ -49,6 +49,8 @@ def smooth_config(section: dict, source: str | SourceMap) -> SmoothConfig:
 def _spacing(f: Fields) -> tuple[int, ...]:
     value = f.raw("basis_spacing")
     if (not isinstance(value, list) or not value
-            or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)):
-        f.fail(f"expected a non-empty list of integers >= 1, e.g. [30, 10, 5], got {value!r}", "basis_spacing")
-    return tuple(value)
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and float(v).is_integer()
+                       and 1 <= v <= MAX_BASIS_SPACING for v in value)):
+        f.fail(f"expected a non-empty list of integers from 1 to {MAX_BASIS_SPACING}, e.g. [30, 10, 5], "
+               f"got {describe(value)}", "basis_spacing")
+    return tuple(int(v) for v in value)

@@ -36,20 +36,20 @@ def plan_config(section: dict, source: str | SourceMap) -> PlanConfig:
     speed = f.sub("lay_down_speed_mm_s")
     refine = []
     for r in f.items("refine"):
-        refine.append(Refinement(np.radians(r.number("step_deg", positive=True)),
-                                 np.radians(r.number("band_deg", positive=True))))
+        refine.append(Refinement(np.radians(r.number("step_deg", positive=True, maximum=180)),
+                                 np.radians(r.number("band_deg", positive=True, maximum=180))))
         if refine[-1].band < refine[-1].step:
             r.fail("band_deg must be at least step_deg")
         r.done()
     cfg = PlanConfig(
         algorithm=algorithm,
-        max_step_robot=np.radians(steps.number("robot", positive=True)),
-        max_step_positioner=np.radians(steps.number("positioner", positive=True)),
-        lay_down_max=speed.number("max", positive=True) * 1e-3,
-        lay_down_min=speed.number("min", nonnegative=True) * 1e-3,
+        max_step_robot=np.radians(steps.number("robot", positive=True, maximum=180)),
+        max_step_positioner=np.radians(steps.number("positioner", positive=True, maximum=180)),
+        lay_down_max=speed.number("max", minimum=1, maximum=10_000) * 1e-3,
+        lay_down_min=speed.number("min", nonnegative=True, below=10_000) * 1e-3,
         refine=tuple(refine),
-        lazy_max_rounds=int(f.number("lazy_max_rounds", positive=True)),
-        course_gap=f.number("course_gap_s", positive=True),
+        lazy_max_rounds=f.integer("lazy_max_rounds", minimum=1, maximum=10_000),
+        course_gap=f.number("course_gap_s", positive=True, maximum=3600),
         transits=f.boolean("transits"))
     if cfg.lay_down_min >= cfg.lay_down_max:
         speed.fail("expected min < max")

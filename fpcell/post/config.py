@@ -9,6 +9,7 @@ from fpcell.core.fields import Fields, SourceMap
 EVENTS = ("feed", "cut", "clamp", "heater", "compaction")
 RAPID_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
 KRL_OUTPUTS = 4096  # $OUT[1] … $OUT[4096] (KSS 8)
+MIN_SEGMENT, MAX_SEGMENT = 0.004, 10.0  # s: one interpolation cycle (IRC5 4 ms) … a slow move
 
 
 class Mode(Enum):
@@ -65,7 +66,8 @@ def post_config(section: dict, source: str | SourceMap) -> PostConfig:
     """Validate the ``post`` section; every problem is a one-line ``source:post.key: …`` error."""
     f = Fields(section, source, "post")
     d = f.sub("decimals")
-    decimals = Decimals(*(_count(d, k, 0, 9) for k in ("joint", "position", "quaternion", "angle", "time")))
+    decimals = Decimals(*(d.integer(k, minimum=0, maximum=9)
+                          for k in ("joint", "position", "quaternion", "angle", "time")))
     d.done()
     name = f.string("program_name")
     if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]{0,15}", name):
@@ -81,36 +83,27 @@ def post_config(section: dict, source: str | SourceMap) -> PostConfig:
     for event in EVENTS:
         s = signals.sub(event)
         rapid_signals[event] = _rapid_name(s, "rapid")
-        krl_signals[event] = _count(s, "krl", 1, KRL_OUTPUTS)
+        krl_signals[event] = s.integer("krl", minimum=1, maximum=KRL_OUTPUTS)
         s.done()
     cfg = PostConfig(
         mode=Mode(f.string("mode", choices=tuple(m.value for m in Mode))),
         program_name=name,
-        segment=f.number("segment_s", positive=True),
-        min_segment=f.number("min_segment_s", positive=True),
-        max_motions=_count(f, "max_motions_per_module", 10, 10**6),
-        approach_percent=f.number("approach_speed_percent", positive=True),
+        segment=f.number("segment_s", minimum=MIN_SEGMENT, maximum=MAX_SEGMENT),
+        min_segment=f.number("min_segment_s", minimum=MIN_SEGMENT, maximum=MAX_SEGMENT),
+        max_motions=f.integer("max_motions_per_module", minimum=10, maximum=10**6),
+        approach_percent=f.number("approach_speed_percent", positive=True, maximum=100),
         decimals=decimals, rapid_zone=zone, rapid_unit=unit,
-        tool_mass=rapid.number("tool_mass_kg", positive=True),
+        tool_mass=rapid.number("tool_mass_kg", positive=True, maximum=10_000),
         tool_cog_mm=tuple(float(v) for v in cog),
-        krl_machine_def=_count(krl, "machine_def", 1, 32),
+        krl_machine_def=krl.integer("machine_def", minimum=1, maximum=32),
         rapid_signals=rapid_signals, krl_signals=krl_signals,
         course_start=_steps(f, "course_start"), course_end=_steps(f, "course_end"))
-    if cfg.approach_percent > 100:
-        f.fail(f"expected at most 100, got {cfg.approach_percent:g}", "approach_speed_percent")
     if cfg.min_segment > cfg.segment:
         f.fail(f"min_segment_s {cfg.min_segment:g} is longer than segment_s {cfg.segment:g}; lower it",
                "min_segment_s")
     for sub in (rapid, krl, signals, f):
         sub.done()
     return cfg
-
-
-def _count(f: Fields, key: str, lo: int, hi: int) -> int:
-    value = f.raw(key)
-    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-        f.fail(f"expected a whole number from {lo} to {hi}, got {value!r}", key)
-    return value
 
 
 def _rapid_name(f: Fields, key: str) -> str:
@@ -124,6 +117,6 @@ def _steps(f: Fields, key: str) -> tuple[SignalStep, ...]:
     steps = []
     for s in f.items(key):
         steps.append(SignalStep(s.string("signal", choices=EVENTS), s.boolean("value"),
-                                s.number("wait_s", 0.0, nonnegative=True)))
+                                s.number("wait_s", 0.0, nonnegative=True, maximum=3600)))
         s.done()
     return tuple(steps)

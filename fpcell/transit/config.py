@@ -41,37 +41,27 @@ def transit_config(section: dict, source: str | SourceMap) -> TransitConfig:
     f = Fields(section, source, "transit")
     h = f.sub("heuristic")
     cfg = TransitConfig(
-        retract=f.number("retract_mm", positive=True) * 1e-3,
-        retract_step=f.number("retract_step_mm", positive=True) * 1e-3,
-        approach_speed=f.number("approach_speed_mm_s", positive=True) * 1e-3,
-        min_cell=f.number("min_cell_mm", positive=True) * 1e-3,
-        max_cell=f.number("max_cell_mm", positive=True) * 1e-3,
-        clearance=f.number("clearance_mm", nonnegative=True) * 1e-3,
-        k_r=h.number("k_r", nonnegative=True),
-        k_d=h.number("k_d", positive=True),
-        middle_point=float(np.radians(f.number("middle_point_deg", positive=True))),
-        orientation_window=float(np.radians(f.number("orientation_window_deg", nonnegative=True))),
-        joint_step=float(np.radians(f.number("joint_step_deg", positive=True))),
-        max_refine=_count(f, "max_refine", 0),
-        max_replans=_count(f, "max_replans", 0),
+        retract=f.number("retract_mm", minimum=1, maximum=1000) * 1e-3,
+        retract_step=f.number("retract_step_mm", minimum=0.1, maximum=1000) * 1e-3,
+        approach_speed=f.number("approach_speed_mm_s", minimum=1, maximum=10_000) * 1e-3,
+        min_cell=f.number("min_cell_mm", minimum=10, maximum=10_000) * 1e-3,
+        max_cell=f.number("max_cell_mm", minimum=10, maximum=10_000) * 1e-3,
+        clearance=f.number("clearance_mm", nonnegative=True, maximum=1000) * 1e-3,
+        k_r=h.number("k_r", nonnegative=True, maximum=1000),
+        k_d=h.number("k_d", positive=True, maximum=1000),
+        middle_point=float(np.radians(f.number("middle_point_deg", positive=True, maximum=360))),
+        orientation_window=float(np.radians(f.number("orientation_window_deg", nonnegative=True, below=90))),
+        joint_step=float(np.radians(f.number("joint_step_deg", minimum=0.01, maximum=45))),
+        max_refine=f.integer("max_refine", minimum=0, maximum=16),
+        max_replans=f.integer("max_replans", minimum=0, maximum=1000),
         sequencing=Sequencing(f.string("sequencing", choices=tuple(s.value for s in Sequencing))),
-        exact_max_courses=_count(f, "exact_max_courses", 1))
+        exact_max_courses=f.integer("exact_max_courses", minimum=1, maximum=16))  # the DP has 2^n states
     if cfg.max_cell < cfg.min_cell:
         f.fail(f"expected at least min_cell_mm ({cfg.min_cell * 1e3:g}), got {cfg.max_cell * 1e3:g}", "max_cell_mm")
     if cfg.retract_step > cfg.retract:
         f.fail(f"expected at most retract_mm ({cfg.retract * 1e3:g}), got {cfg.retract_step * 1e3:g}",
                "retract_step_mm")
-    if cfg.orientation_window >= np.pi / 2:
-        f.fail("expected less than 90", "orientation_window_deg")
-    if cfg.exact_max_courses > 16:
-        f.fail(f"expected at most 16 (the DP has 2^n states), got {cfg.exact_max_courses}", "exact_max_courses")
     h.done()
     f.done()
     return cfg
 
-
-def _count(f: Fields, key: str, minimum: int) -> int:
-    value = f.raw(key)
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        f.fail(f"expected an integer >= {minimum}, got {value!r}", key)
-    return value
