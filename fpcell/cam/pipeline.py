@@ -14,6 +14,7 @@ from fpcell.cam.surface import Surface, SurfaceCurve
 from fpcell.core.digest import digest_file, digest_json
 from fpcell.core.errors import ConfigError, InfeasibleError
 from fpcell.core.fields import SourceMap, source_of
+from fpcell.core.worksize import MAX_TASK_POINTS, check_size
 from fpcell.io import Envelope
 
 
@@ -68,6 +69,7 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str |
     centre = surface.mesh.bounds.mean(axis=0)
     frames_all, curv_all, course_ids, course_ply, closed_all = [], [], [], [], []
     ply_summaries, course_summaries = [], []
+    length = 0.0  # m of courses so far
     for p, ply in enumerate(cfg.plies):
         if ply.rosette.origin is None:
             ply = dataclasses.replace(ply, rosette=dataclasses.replace(ply.rosette, origin=centre))
@@ -76,6 +78,10 @@ def build_path(mesh_file: str | Path, scale: float, section: dict, source: str |
             raise ConfigError(f"{source_of(source, 'path.plies')}: path.plies[{ply.name}]: no course on the part "
                               f"(the {ply.method} courses miss the lay-up region or are all shorter than "
                               "min_course_length_mm); check the rosette, angle and path.region")
+        length += sum(c.length for c in curves)
+        check_size(length / cfg.spacing, MAX_TASK_POINTS, "task points", source_of(source, "path.point_spacing_mm"),
+                   f"path.point_spacing_mm = {cfg.spacing * 1e3:g} mm on {length:.4g} m of courses (plies up to "
+                   f"{ply.name})", "raise path.point_spacing_mm or lay fewer plies")
         ply_frames = []
         if ply.method in ("helix", "hoop"):
             from fpcell.cam.revolution import revolution

@@ -115,8 +115,8 @@ def _fit_within(u: np.ndarray, y: np.ndarray, period: float | None, tolerance: f
 def _equal_steps(position: PPoly, length: float, spacing: float, chord_tolerance: float, closed: bool) -> np.ndarray:
     """Parameters u (n,) of task points at equal arc-length steps of the fitted curve over
     [0, length] (a loop: length = its period, without the end), as few as keep each step ≤
-    spacing and every chord within chord_tolerance of the curve."""
-    n = max(1, int(np.ceil(length / spacing - 1e-9)))
+    spacing and every chord within chord_tolerance of the curve (a loop: at least 3)."""
+    n = max(3 if closed else 1, int(np.ceil(length / spacing - 1e-9)))  # a loop of fewer points is no loop
     for _ in range(_MAX_STEP_ROUNDS):
         dense_u = np.linspace(0.0, length, n * _DENSE + 1)
         p = position(dense_u)

@@ -107,6 +107,11 @@ class Robot(Mechanism):
         from fpcell.kinematics import planar2r
         return planar2r.fk(self.kinematics.l1, self.kinematics.l2, q)
 
+    @property
+    def branches(self) -> int:
+        """B, the IK branches of every flange pose (`ik`)."""
+        return 8 if self.kinematics_type == "opw" else 2
+
     def ik(self, T_rbase_flange: np.ndarray) -> np.ndarray:
         """Analytic IK: flange poses (N, 4, 4) → joint values (N, B, J), NaN rows for missing
         branches (B = 8 for OPW, 2 for planar 2R, which uses only the position)."""

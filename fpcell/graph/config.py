@@ -5,7 +5,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from fpcell.cell.model import Cell
-from fpcell.core.fields import Fields, SourceMap
+from fpcell.core.fields import Fields, SourceMap, source_of
+from fpcell.core.worksize import MAX_POSITIONER_SAMPLES, check_size, count
 
 
 @dataclass(frozen=True)
@@ -41,11 +42,12 @@ def graph_config(section: dict, cell: Cell, source: str | SourceMap) -> GraphCon
     if len(axes) != len(lim.names):
         f.fail(f"expected {len(lim.names)} entries (one per axis of the {cell.name} positioner: "
                f"{', '.join(lim.names)}), got {len(axes)}", "positioner")
-    samples = []
+    spans = []  # per axis: its Fields, step_deg, first sample and step (rad), number of samples
     for a, name, lo, hi, endless in zip(axes, lim.names, lim.lower, lim.upper, lim.endless):
         if a.has("axis") and a.string("axis") != name:
             a.fail(f"expected axis {name} here (axes in base-to-flange order)", "axis")
-        step = np.radians(a.number("step_deg", positive=True))
+        step_deg = a.number("step_deg", positive=True, maximum=360)
+        step = np.radians(step_deg)
         if a.has("range_deg"):
             r = np.radians(a.vector("range_deg", 2))
             if not r[0] < r[1]:
@@ -53,18 +55,27 @@ def graph_config(section: dict, cell: Cell, source: str | SourceMap) -> GraphCon
             if not endless and (r[0] < lo - 1e-9 or r[1] > hi + 1e-9):
                 a.fail(f"range {np.degrees(r).round(3).tolist()} deg leaves the axis limits "
                        f"[{np.degrees(lo):g}, {np.degrees(hi):g}] deg", "range_deg")
-            values = _closed_range(r[0], r[1], step)
-        elif endless:
-            values = -np.pi + step * np.arange(int(np.floor(2 * np.pi / step - 1e-9)) + 1)
+            if endless and r[1] - r[0] > 2 * np.pi + 1e-9:
+                a.fail(f"range {np.degrees(r).round(3).tolist()} deg is more than one turn of the endless axis",
+                       "range_deg")
+            spans.append((a, step_deg, r[0], step, _count(r[0], r[1], step)))
+        elif endless:  # one turn from -180 deg, without its end
+            spans.append((a, step_deg, -np.pi, step, _count(0.0, 2 * np.pi, step, end=1)))
         else:
-            values = _closed_range(lo, hi, step)
+            spans.append((a, step_deg, lo, step, _count(lo, hi, step)))
         a.done()
-        samples.append(values)
+    check_size(float(np.prod([n for *_, n in spans])), MAX_POSITIONER_SAMPLES,
+               "positioner samples per task point", source_of(source, "graph.positioner"),
+               " × ".join(f"{a.path('step_deg')} = {deg:g} deg ({count(n)} samples)" for a, deg, *_, n in spans),
+               "raise step_deg or narrow range_deg")
+    samples = [lo + step * np.arange(int(n)) for *_, lo, step, n in spans]
     s = f.sub("singularity")
     cfg = GraphConfig(
         axis_samples=tuple(samples),
-        wrist_min=s.number("wrist_min", nonnegative=True), elbow_min=s.number("elbow_min", nonnegative=True),
-        shoulder_min=s.number("shoulder_min_m", nonnegative=True), planar_min=s.number("planar_min", nonnegative=True),
+        wrist_min=s.number("wrist_min", nonnegative=True, below=1),
+        elbow_min=s.number("elbow_min", nonnegative=True, below=1),
+        shoulder_min=s.number("shoulder_min_m", nonnegative=True, maximum=10),
+        planar_min=s.number("planar_min", nonnegative=True, below=1),
         collision=f.string("collision", choices=("exact", "lazy")),
         courses=tuple(_strings(f, "courses")),
         # artefacts of graph schema 1.0 predate the key: their graphs are forward only
@@ -74,10 +85,12 @@ def graph_config(section: dict, cell: Cell, source: str | SourceMap) -> GraphCon
     return cfg
 
 
-def _closed_range(lo: float, hi: float, step: float) -> np.ndarray:
-    """lo, lo + step, … up to hi (hi itself included when the step divides the range)."""
-    n = int(np.floor((hi - lo) / step + 1e-9))
-    return lo + step * np.arange(n + 1)
+def _count(lo: float, hi: float, step: float, end: int = 0) -> float:
+    """How many samples lo, lo + step, … up to hi there are: hi itself too when the step divides
+    the range, unless ``end`` = 1 (a float, inf for a step of almost 0: it is checked against the
+    cap before it becomes an array's length)."""
+    with np.errstate(over="ignore", divide="ignore"):
+        return float(np.floor((hi - lo) / step + 1e-9 * (1 - 2 * end)) + 1)
 
 
 def _strings(f: Fields, key: str) -> list[str]:

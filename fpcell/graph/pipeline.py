@@ -13,6 +13,7 @@ from fpcell.cell.model import Cell
 from fpcell.core.digest import digest_json
 from fpcell.core.errors import ConfigError
 from fpcell.core.fields import SourceMap, source_of
+from fpcell.core.worksize import MAX_GRAPH_NODES, check_size
 from fpcell.graph.artefact import KIND, SCHEMA, CourseGraph, GraphArtefact
 from fpcell.graph.build import Nodes, evaluate
 from fpcell.graph.config import GraphConfig, graph_config
@@ -88,6 +89,12 @@ def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict,
         for backwards in directions:
             todo.append((c, backwards, rows[::-1] if backwards else rows,
                          reversed_course(path.frames[rows]) if backwards else path.frames[rows]))
+    points = sum(len(frames) for *_, frames in todo)
+    check_size(points * len(grid) * cell.robot.branches, MAX_GRAPH_NODES, "nodes",
+               source_of(source, "graph.positioner"),
+               f"{len(grid):,} positioner samples per task point (graph.positioner) × {points:,} task points "
+               f"(graph.courses, graph.directions) × {cell.robot.branches} IK branches",
+               "raise graph.positioner step_deg or build fewer courses at a time (graph.courses)")
     batches = [(k, frames[s:s + chunk]) for k, (_, _, _, frames) in enumerate(todo) for s in range(0, len(frames), chunk)]
     pool = None
     if jobs > 1:

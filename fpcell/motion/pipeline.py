@@ -20,13 +20,14 @@ from scipy.spatial.transform import Rotation
 from fpcell.cell.model import Cell
 from fpcell.core import se3
 from fpcell.core.digest import digest_json
-from fpcell.core.fields import SourceMap
+from fpcell.core.fields import SourceMap, source_of
+from fpcell.core.worksize import MAX_DENSE_SAMPLES, check_size
 from fpcell.graph.build import T_TASK_TCP
 from fpcell.graph.config import graph_config
 from fpcell.graph.status import Status
 from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
 from fpcell.motion.certificate import Certificate, certify, combined, interval_bounds
-from fpcell.motion.config import SmoothConfig, smooth_config
+from fpcell.motion.config import MAX_SAMPLE_PERIOD, SmoothConfig, smooth_config
 from fpcell.motion.profile import apply_profile, smooth_profile
 from fpcell.motion.spline import fit_at_rest
 from fpcell.motion.timing import JointLimits, TimingResult, joint_limits, retime, slowed
@@ -229,11 +230,12 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     cfg = smooth_config(section, source)
     pcfg = plan_config(plan.envelope.config["plan"], PLAN_SOURCE)
     gcfg = graph_config(plan.envelope.config["graph"], cell, PLAN_SOURCE)
+    cut = pieces(plan)
+    _check_samples(plan, cut, cfg, source)
     if world is None and cfg.collision:
         from fpcell.cell.collision import CollisionWorld
         world = CollisionWorld(cell)
     t0 = time.perf_counter()
-    cut = pieces(plan)
     labels = [plan.course_ids[p.course] if p.course >= 0 else
               f"transit {plan.course_ids[cut[k - 1].course]} → {plan.course_ids[cut[k + 1].course]}"
               for k, p in enumerate(cut)]
@@ -269,6 +271,25 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     config = {"smooth": section, **plan.envelope.config}
     art = _with_envelope(art, Envelope.new(KIND, SCHEMA, inputs, config, summary))
     return art, results, {"wall_s": wall}
+
+
+def _check_samples(plan: TrajectoryArtefact, cut: list[Piece], cfg: SmoothConfig, source: str | SourceMap) -> None:
+    """Refuse a verification whose dense samples would exceed the work-size cap: every knot
+    interval lasts at least max(min_interval_s, chord / TCP speed cap) (`retime_piece`)."""
+    p = plan.point_data["T_part_task"][:, :3, 3]
+    caps = plan.point_data["tcp_speed_max"]
+    duration, intervals = 0.0, 0
+    with np.errstate(divide="ignore"):
+        for piece in cut:
+            i = piece.index
+            chords = np.linalg.norm(np.diff(p[i], axis=0), axis=1)
+            duration += float(np.maximum(cfg.min_interval, chords / caps[i[1:]]).sum())
+            intervals += len(i) - 1
+    check_size(duration / cfg.sample_period, MAX_DENSE_SAMPLES, "dense verification samples",
+               source_of(source, "smooth"),
+               f"smooth.verify.sample_period_s = {cfg.sample_period:g} s over at least {duration:,.4g} s of motion "
+               f"({intervals:,} knot intervals, each at least smooth.timing.min_interval_s = {cfg.min_interval:g} s)",
+               f"raise sample_period_s (at most {MAX_SAMPLE_PERIOD:g} s) or lower min_interval_s")
 
 
 def _timing_summary(r: PieceResult) -> dict:

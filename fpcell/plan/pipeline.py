@@ -11,7 +11,8 @@ import numpy as np
 
 from fpcell.cell.model import Cell
 from fpcell.core.digest import digest_json
-from fpcell.core.fields import SourceMap
+from fpcell.core.fields import SourceMap, source_of
+from fpcell.core.worksize import MAX_BAND_NODES, MAX_POSITIONER_SAMPLES, check_size, count
 from fpcell.graph.artefact import CourseGraph, GraphArtefact
 from fpcell.core import se3
 from fpcell.graph.build import T_TASK_TCP, evaluate, flange_targets, node_collides, part_poses
@@ -205,6 +206,22 @@ def _plan_one(c: int) -> tuple:
         return None, CourseReport(course.course_id, 0, str(e)), Stats(stages=[])
 
 
+def _check_bands(cfg: PlanConfig, source: str | SourceMap, axes: int, points: int, branches: int) -> None:
+    """Refuse a stage-II pass whose band (evaluated for a whole course at once) exceeds the work-size caps."""
+    for k, r in enumerate(cfg.refine):
+        with np.errstate(over="ignore"):  # inf for a step of almost 0
+            per_axis = 2 * float(np.floor(r.band / r.step + 1e-9)) + 1
+        key = f"plan.refine[{k}]"
+        cause = (f"{key}: band_deg {np.degrees(r.band):g} / step_deg {np.degrees(r.step):g} ({count(per_axis)} samples "
+                 f"per axis{f' ^ {axes} axes' if axes > 1 else ''})")
+        samples = per_axis ** axes
+        check_size(samples, MAX_POSITIONER_SAMPLES, "positioner samples per task point", source_of(source, key), cause,
+                   "raise step_deg or narrow band_deg")
+        check_size(samples * points * branches, MAX_BAND_NODES, "nodes in the band of one course",
+                   source_of(source, key), f"{cause} × {points:,} task points × {branches} IK branches",
+                   "raise step_deg or narrow band_deg")
+
+
 def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dict, transit_section: dict,
                source: str | SourceMap, transit_source: str | SourceMap, world=None, progress=None,
                jobs: int = 1) -> tuple[TrajectoryArtefact, list[CourseReport], dict]:
@@ -216,8 +233,10 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     ``source`` and ``transit_source`` name where the two sections come from in error messages.
     InfeasibleError naming both courses when a transit cannot be found."""
     cfg = plan_config(section, source)
+    tcfg = transit_config(transit_section, transit_source)  # checked also when no transit is planned
     gsection = graph.envelope.config["graph"]
     dims = tuple(int(v) for v in graph.grid_shape)
+    _check_bands(cfg, source, len(dims), max((len(c.frames) for c in graph.courses), default=0), cell.robot.branches)
     steps = grid_steps(graph.grid, dims)
     needs_world = bool(cfg.refine) or any((c.status == Status.UNCHECKED).any() for c in graph.courses)
     if world is None and needs_world:
@@ -252,7 +271,6 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
         if world is None:
             from fpcell.cell.collision import CollisionWorld
             world = CollisionWorld(cell)
-        tcfg = transit_config(transit_section, transit_source)
         seq, mode = sequence(cell, [tuple(x and x[2] for x in pair) for pair in options], tcfg)
         motions = order_motions(cell, options, seq)
         ids = [c.course_id for _, c, _ in motions]
