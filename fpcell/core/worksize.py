@@ -2,8 +2,8 @@
 input before it starts, and refused beyond a cap with a ConfigError (exit 3) that names the keys,
 the size they would need and the cap (README, "Config values").
 
-The caps leave an order of magnitude or more for real cells (the reference cells and ``make
-demo`` use a few per cent of each); they stop a setting off by a few decimal places from
+The caps leave room for real cells (``make demo``'s graph needs a tenth of the node cap, its
+trajectory a tenth of the sample cap); they stop a setting off by a few decimal places from
 running for hours or exhausting memory.
 """
 
