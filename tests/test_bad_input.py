@@ -115,6 +115,7 @@ def test_bad_meshes(tmp_path, make, message):
                                            "not allowed in \"<unicode string>\", position 28)"),
     (b"path: {point_spacing_mm: [10}\n", "line 1: not valid YAML"),
     (b"- path\n- graph\n", "expected a mapping of sections at the top level, got list"),
+    (b"path: " + b"[" * 5000 + b"]" * 5000, "not valid YAML (nested too deeply)"),
     (b"pth: {point_spacing_mm: 5}\n", "unknown section 'pth' (known sections: graph, path, plan, post, smooth, "
                                       "transit); did you mean 'path'?"),
     (b"plan: {lazy_max_round: 5}\n", "plan.lazy_max_round: unknown key (known keys: "),
@@ -129,6 +130,11 @@ def test_bad_config_files(tmp_path, content, message):
     line = refused(invoke(fp_path, "--cell", "planar-2r", "--config", user, "-o", out), 3, message)
     assert str(user) in line
     assert not out.exists()
+
+
+def test_deep_set_value():
+    r = invoke(fp_path, "--cell", "planar-2r", "-o", "never.npz", "--set", "path.plies=" + "[" * 5000 + "]" * 5000)
+    refused(r, 2, "path.plies: expected a list (e.g. ")
 
 
 def test_unknown_key_names_the_closest():

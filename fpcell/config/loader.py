@@ -34,8 +34,11 @@ Loader.add_implicit_resolver(
 
 
 def parse(text: str) -> Any:
-    """YAML text as data (`Loader`)."""
-    return yaml.load(text, Loader=Loader)
+    """YAML text as data (`Loader`); YAMLError also for nesting too deep to parse."""
+    try:
+        return yaml.load(text, Loader=Loader)
+    except RecursionError:
+        raise yaml.YAMLError("nested too deeply") from None
 
 
 def read_yaml(path: str | Path) -> dict:
