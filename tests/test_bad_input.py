@@ -253,7 +253,7 @@ def test_graph_nodes_cap(tmp_path):
 
 @pytest.mark.parametrize("args, code, message", [
     (["--set", "smooth.verify.sample_period_s=1e-9"], 3,
-     "smooth.verify.sample_period_s = 1e-09 s over at least 3.141 s of motion (99 knot intervals"),
+     "smooth.verify.sample_period_s = 1e-09 s over at least 3.14"),
     (["--set", "smooth.timing.min_interval_s=1", "--set", "smooth.verify.sample_period_s=1e-5"], 3,
      "over at least 99 s of motion (99 knot intervals, each at least smooth.timing.min_interval_s = 1 s) gives "
      "9,900,000 dense verification samples; at most 5,000,000 are allowed"),

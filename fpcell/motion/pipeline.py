@@ -149,8 +149,8 @@ def smooth_piece(cell: Cell, cfg: SmoothConfig, gcfg, world, plan: TrajectoryArt
 
 def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
     """One attempt: profile ``method``, then retime and verify, repairing what a retiming can:
-    first the path — intervals whose motion collides between two knots get a knot at their
-    middle, if that state is admissible — then the speeds on the collision-free path: intervals
+    first the path — intervals whose motion collides between two knots, or leaves the course by
+    more than the tolerance, get a knot at their middle, if that state is admissible — then the speeds on the collision-free path: intervals
     where the TCP is too fast are stretched, and if that fails too the timing before the
     stretch is run uniformly slower."""
     i = piece.index
@@ -187,8 +187,10 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
             break
         samples = check.samples
         interval = np.clip(np.searchsorted(timing.t, samples.t, side="right") - 1, 0, len(chords) - 1)
-        if check.counts.get("collision"):  # the path first: the speeds are repaired on a free path
-            hit = np.unique(interval[check.collision_samples])
+        if check.counts.get("collision") or check.off_path_samples.size:
+            # the path first (free of collisions, on the course within tolerance): the speeds are
+            # repaired on it
+            hit = np.unique(interval[np.concatenate([check.collision_samples, check.off_path_samples])])
             mid_frames, mid_q, ok = _middle_knots(cell, gcfg, world, frames, q, branch, hit, on_path)
             if not ok.any():
                 break
@@ -211,6 +213,10 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
         else:
             break
     chords = np.linalg.norm(np.diff(frames[:, :3, 3], axis=0), axis=1)
+    if len(timing.t) != len(q):  # the rounds ran out right after knots were added: time those too
+        timing = retime_piece(q, chords, caps / stretch, limits, cfg)
+        check = verify_course(cell, fit_at_rest(timing.t, q), frames, cfg.sample_period, path_tol, angle_tol, caps,
+                              world_or_none)
     planned = float(t[-1] - t[0])
     certificate = certify(check.samples, timing.t, q, chords, caps, limits, cell.joint_names, planned)
     return PieceResult(label, piece, timing.t, q, method, status, task, frames, branch, departure, timing, check,

@@ -81,7 +81,8 @@ class Samples:
 class Verification:
     """Result of ``verify_course``: counts per check, the first MAX_LISTED violations, the
     largest path (m) and angle (rad; None for a planar arm, which follows positions only)
-    departures, the largest TCP speed (m/s) and the indices of the colliding samples."""
+    departures, the largest TCP speed (m/s) and the indices of the colliding samples and of those
+    off the course by more than the path or angle tolerance."""
 
     samples: Samples
     counts: dict = field(default_factory=dict)
@@ -90,6 +91,7 @@ class Verification:
     max_angle_deviation: float | None = None
     max_tcp_speed: float = 0.0
     collision_samples: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    off_path_samples: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def violations(self) -> int:
@@ -140,9 +142,10 @@ def verify_course(cell: Cell, spline: CubicSpline, frames: np.ndarray, period: f
                               for i in np.flatnonzero(res.collides)]
         colliding = np.flatnonzero(res.collides)
     listed = sorted((v for vs in found.values() for v in vs), key=lambda v: v.t)[:MAX_LISTED]
+    off_path = np.flatnonzero((path_dev > path_tolerance) | (~planar & (angle_dev > angle_tolerance)))
     return Verification(samples, {k: len(v) for k, v in found.items()}, tuple(listed),
                         float(path_dev.max()), None if planar else float(angle_dev.max()),
-                        float(speed.max()) if speed.size else 0.0, colliding)
+                        float(speed.max()) if speed.size else 0.0, colliding, off_path)
 
 
 def _cell_limits(cell: Cell):
