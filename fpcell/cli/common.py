@@ -4,11 +4,13 @@ handling with exit codes, output helpers.
 Exit codes (documented in the README): 0 ok, 1 internal error, 2 usage, 3 bad config or cell,
 4 bad or mismatched artefact, 5 infeasible task. A user error prints one line on stderr and
 never a traceback; an internal error prints one line too, and the traceback with ``-v``.
+SIGINT and SIGTERM exit 130 and 143 with one line, after removing every temporary file.
 """
 
 import copy
 import functools
 import json
+import signal
 import sys
 import traceback
 from typing import Any, Callable
@@ -17,6 +19,7 @@ import click
 import numpy as np
 
 from fpcell.core.errors import EXIT_INTERNAL, FpcellError
+from fpcell.core.signals import Interrupted, exit_on_signal, handled_signals
 
 
 def output_option(f: Callable) -> Callable:
@@ -112,22 +115,22 @@ def reports_errors(prog: str) -> Callable:
     def wrap(f: Callable) -> Callable:
         @functools.wraps(f)
         def run(*args: Any, **kwargs: Any) -> Any:
-            try:
-                return f(*args, **kwargs)
-            except FpcellError as e:
-                click.echo(f"{prog}: error: {e}", err=True)
-                sys.exit(e.exit_code)
-            except KeyboardInterrupt:
-                click.echo(f"{prog}: interrupted", err=True)
-                sys.exit(130)
-            except (click.exceptions.Exit, click.ClickException, SystemExit):
-                raise
-            except Exception as e:  # an internal error: still one line unless -v
-                if kwargs.get("verbose"):
-                    traceback.print_exc()
-                click.echo(f"{prog}: internal error: {type(e).__name__}: {e} (rerun with -v for the "
-                           "traceback and report it)", err=True)
-                sys.exit(EXIT_INTERNAL)
+            with handled_signals(prog):
+                try:
+                    return f(*args, **kwargs)
+                except KeyboardInterrupt as e:  # SIGINT or SIGTERM (Interrupted), after every cleanup ran
+                    exit_on_signal(prog, e.signum if isinstance(e, Interrupted) else signal.SIGINT)
+                except FpcellError as e:
+                    click.echo(f"{prog}: error: {e}", err=True)
+                    sys.exit(e.exit_code)
+                except (click.exceptions.Exit, click.ClickException, SystemExit):
+                    raise
+                except Exception as e:  # an internal error: still one line unless -v
+                    if kwargs.get("verbose"):
+                        traceback.print_exc()
+                    click.echo(f"{prog}: internal error: {type(e).__name__}: {e} (rerun with -v for the "
+                               "traceback and report it)", err=True)
+                    sys.exit(EXIT_INTERNAL)
 
         return run
 

@@ -1,7 +1,7 @@
 """fp-graph as a library call: path artefact + cell + graph config → graph artefact + report."""
 
+import contextlib
 import fnmatch
-import multiprocessing
 import time
 from dataclasses import dataclass
 
@@ -13,6 +13,7 @@ from fpcell.cell.model import Cell
 from fpcell.core.digest import digest_json
 from fpcell.core.errors import ConfigError
 from fpcell.core.fields import SourceMap, source_of
+from fpcell.core.signals import worker_pool
 from fpcell.graph.artefact import KIND, SCHEMA, CourseGraph, GraphArtefact
 from fpcell.graph.build import Nodes, evaluate
 from fpcell.graph.config import GraphConfig, graph_config
@@ -89,37 +90,33 @@ def build_graph(path: PathArtefact, path_digest: str, cell: Cell, section: dict,
             todo.append((c, backwards, rows[::-1] if backwards else rows,
                          reversed_course(path.frames[rows]) if backwards else path.frames[rows]))
     batches = [(k, frames[s:s + chunk]) for k, (_, _, _, frames) in enumerate(todo) for s in range(0, len(frames), chunk)]
-    pool = None
-    if jobs > 1:
-        _WORKER = (cell, cfg, grid, world)
-        pool = multiprocessing.get_context("fork").Pool(jobs)
-        results = pool.imap(_evaluate_chunk, [frames for _, frames in batches])  # in order, workers run ahead
-    else:
-        def serial():
-            done = np.zeros(len(todo), np.int64)
-            for k, frames in batches:
-                yield _stored(evaluate(cell, cfg, frames, grid, world, timings))
-                c, backwards, rows, _ = todo[k]
-                done[k] += len(frames)
-                if progress:
-                    progress(f"{path.course_id[c]}{' reversed' if backwards else ''}: {done[k]}/{len(rows)} task points")
-        results = serial()
-    for k, (c, backwards, rows, frames) in enumerate(todo):
-        parts = [next(results) for _ in range(sum(1 for b, _ in batches if b == k))]
-        status = np.concatenate([p.status for p in parts])
-        counts = np.stack([(status == s).sum(axis=(1, 2)) for s in Status], axis=1).astype(np.int32)
-        cid = str(path.course_id[c])
-        courses.append(CourseGraph(cid, rows - path.course_start[c], frames, np.concatenate([p.q_R for p in parts]),
-                                   status, np.concatenate([p.turns for p in parts]),
-                                   np.concatenate([p.pair for p in parts]), counts, backwards))
-        admissible = counts[:, list(ADMISSIBLE)].sum(axis=1)
-        for i in np.flatnonzero(admissible == 0) if not backwards else ():  # a reversed course is an option only
-            reason = STATUS_NAMES[int(np.argmax(counts[i, 1:])) + 1]
-            infeasible.append(Infeasible(cid, int(i), reason))
-    if pool is not None:
-        pool.close()
-        pool.join()
-        _WORKER = ()
+    _WORKER = (cell, cfg, grid, world)  # before the workers fork
+    with worker_pool(jobs) if jobs > 1 else contextlib.nullcontext() as pool:
+        if pool is not None:
+            results = pool.imap(_evaluate_chunk, [frames for _, frames in batches])  # in order, workers run ahead
+        else:
+            def serial():
+                done = np.zeros(len(todo), np.int64)
+                for k, frames in batches:
+                    yield _stored(evaluate(cell, cfg, frames, grid, world, timings))
+                    c, backwards, rows, _ = todo[k]
+                    done[k] += len(frames)
+                    if progress:
+                        progress(f"{path.course_id[c]}{' reversed' if backwards else ''}: {done[k]}/{len(rows)} task points")
+            results = serial()
+        for k, (c, backwards, rows, frames) in enumerate(todo):
+            parts = [next(results) for _ in range(sum(1 for b, _ in batches if b == k))]
+            status = np.concatenate([p.status for p in parts])
+            counts = np.stack([(status == s).sum(axis=(1, 2)) for s in Status], axis=1).astype(np.int32)
+            cid = str(path.course_id[c])
+            courses.append(CourseGraph(cid, rows - path.course_start[c], frames, np.concatenate([p.q_R for p in parts]),
+                                       status, np.concatenate([p.turns for p in parts]),
+                                       np.concatenate([p.pair for p in parts]), counts, backwards))
+            admissible = counts[:, list(ADMISSIBLE)].sum(axis=1)
+            for i in np.flatnonzero(admissible == 0) if not backwards else ():  # a reversed course is an option only
+                reason = STATUS_NAMES[int(np.argmax(counts[i, 1:])) + 1]
+                infeasible.append(Infeasible(cid, int(i), reason))
+    _WORKER = ()
     elapsed = time.perf_counter() - t0
     pair_names = tuple(world.pair_names) if world is not None else ()
     summary = _summary(courses, infeasible, cfg, grid, cell.reference)

@@ -2,15 +2,20 @@
 
 An output file either appears complete or not at all: the bytes go to a temporary file in the
 same directory, which is then renamed over the target (os.replace). If anything fails, the
-temporary file is removed and an existing older output is left untouched.
+temporary file is removed and an existing older output is left untouched: on an error, on
+SIGINT and on SIGTERM (they raise, fpcell.core.signals). The temporary name carries the writer's
+pid, `.<name>.<pid>.<hex>.tmp`, so the next write of the same output removes what a killed
+process left (`sweep_stale`); a live process's temporary file is never touched.
 """
 
 import os
+import re
 import secrets
 import sys
 from pathlib import Path
 
 from fpcell.core.errors import UsageError
+from fpcell.core.signals import temporary
 
 DASH = "-"
 
@@ -46,20 +51,53 @@ def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
         sys.stdout.buffer.flush()
         return
     target = Path(path)
-    tmp = target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    sweep_stale(target)
+    with temporary(temp_path(target)) as tmp:
+        try:
+            # 0o666 lets the umask decide the final permissions, as for a plain open().
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, target)
+        except BaseException as exc:
+            tmp.unlink(missing_ok=True)  # the name is this process's own: no other writer has it
+            if isinstance(exc, OSError):
+                raise UsageError(f"{path}: cannot write: {exc.strerror or exc}") from None
+            raise
+
+
+def temp_path(target: Path, kind: str = "tmp") -> Path:
+    """A new temporary name beside ``target``: ``.<name>.<pid>.<hex>.<kind>``."""
+    return target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.{kind}")
+
+
+def stale_temps(target: Path, kind: str = "tmp") -> list[Path]:
+    """The `temp_path` names of ``target`` whose process no longer runs, sorted."""
+    pattern = re.compile(re.escape(f".{target.name}.") + r"(\d{1,9})\.[0-9a-f]{8}\." + re.escape(kind))
     try:
-        # 0o666 lets the umask decide the final permissions, as for a plain open().
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
-    except OSError as exc:
-        raise UsageError(f"{path}: cannot write: {exc.strerror or exc}") from None
+        names = os.listdir(target.parent)
+    except OSError:
+        return []
+    return sorted(target.parent / n for n in names if (m := pattern.fullmatch(n)) and not _running(int(m.group(1))))
+
+
+def sweep_stale(target: Path) -> None:
+    """Remove the temporary files that killed writers of ``target`` left (best effort)."""
+    for stale in stale_temps(target):
+        if not stale.is_dir() or stale.is_symlink():
+            stale.unlink(missing_ok=True)
+
+
+def _running(pid: int) -> bool:
+    """Whether process ``pid`` exists (this one does; so does one we may not signal)."""
+    if pid == os.getpid():
+        return True
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, target)
-    except BaseException as exc:
-        tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise UsageError(f"{path}: cannot write: {exc.strerror or exc}") from None
-        raise
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True

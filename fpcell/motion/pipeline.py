@@ -10,7 +10,6 @@ join and the jerk bounded); a course keeps its planned first and last state so t
 transits still end where they were planned and checked.
 """
 
-import multiprocessing
 import time
 from dataclasses import dataclass
 
@@ -21,6 +20,7 @@ from fpcell.cell.model import Cell
 from fpcell.core import se3
 from fpcell.core.digest import digest_json
 from fpcell.core.fields import SourceMap
+from fpcell.core.signals import worker_pool
 from fpcell.graph.build import T_TASK_TCP
 from fpcell.graph.config import graph_config
 from fpcell.graph.status import Status
@@ -240,7 +240,7 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     global _WORKER
     _WORKER = (cell, cfg, gcfg, world, plan, cut, labels)
     if jobs > 1:
-        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        with worker_pool(jobs) as pool:
             results = pool.map(_smooth_one, range(len(cut)), chunksize=1)
     else:
         results = []

@@ -3,7 +3,6 @@
 unwrapped joint motion and the trajectory artefact."""
 
 import dataclasses
-import multiprocessing
 import time
 from dataclasses import dataclass
 
@@ -12,6 +11,7 @@ import numpy as np
 from fpcell.cell.model import Cell
 from fpcell.core.digest import digest_json
 from fpcell.core.fields import SourceMap
+from fpcell.core.signals import worker_pool
 from fpcell.graph.artefact import CourseGraph, GraphArtefact
 from fpcell.core import se3
 from fpcell.graph.build import T_TASK_TCP, evaluate, flange_targets, node_collides, part_poses
@@ -228,7 +228,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     global _WORKER
     _WORKER = (cell, cfg, gsection, graph, dims, steps, world)
     if jobs > 1:
-        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        with worker_pool(jobs) as pool:
             planned = pool.map(_plan_one, range(len(graph.courses)), chunksize=1)
     else:
         planned = []
