@@ -14,6 +14,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
+from fpcell.post.outdir import MANIFEST_SUFFIX  # noqa: E402
 from post_cases import CASES, GOLDEN, run_post, write_input  # noqa: E402
 
 
@@ -29,7 +30,7 @@ def main() -> None:
             if r.exit_code != 0:
                 raise SystemExit(f"fp-post {cell} {dialect} {mode} failed: {r.output}")
             shutil.rmtree(target, ignore_errors=True)
-            shutil.copytree(out, target)
+            shutil.copytree(out, target, ignore=shutil.ignore_patterns("*" + MANIFEST_SUFFIX))  # its digests follow the input's zstd bytes
             print(f"wrote {target}")
 
 

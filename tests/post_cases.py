@@ -8,6 +8,7 @@ from click.testing import CliRunner
 from fpcell.cell.model import load_cell
 from fpcell.cli.post import main as fp_post
 from fpcell.io import write_trajectory
+from fpcell.post.outdir import MANIFEST_SUFFIX
 from fpcell.post.synthetic import synthetic_trajectory
 
 GOLDEN = Path(__file__).parent / "golden" / "post"
@@ -19,8 +20,8 @@ _TRAJECTORY_DIGEST = re.compile(r"(trajectory sha256:)[0-9a-f]{64}")
 
 
 def files_of(out: Path) -> dict[str, str]:
-    """A program folder's files: name -> text."""
-    return {p.name: p.read_bytes().decode("ascii") for p in sorted(out.iterdir())}
+    """A program folder's program files (not its manifest, tests/test_post_outdir.py): name -> text."""
+    return {p.name: p.read_bytes().decode("ascii") for p in sorted(out.iterdir()) if not p.name.endswith(MANIFEST_SUFFIX)}
 
 
 def without_trajectory_digest(files: dict[str, str]) -> dict[str, str]:

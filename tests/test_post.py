@@ -140,7 +140,7 @@ def test_limit_violation_is_refused(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     (out / "keep.txt").write_text("x")
-    r = run_post(traj, out, "krl", "joint")
+    r = run_post(traj, out, "krl", "joint", "--force")  # a folder without a manifest: refused without --force
     assert r.exit_code == 5
     assert "joint_a2" in r.output and "outside its limits" in r.output
     assert [p.name for p in out.iterdir()] == ["keep.txt"]

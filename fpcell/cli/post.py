@@ -10,22 +10,25 @@ from fpcell.cli.common import (StageCommand, common_options, config_options, ech
 @click.argument("traj_file", metavar="TRAJ.mcap")
 @click.option("--dialect", type=click.Choice(["rapid", "krl"]), required=True, help="Controller language.")
 @click.option("-o", "--output", "outdir", required=True, metavar="OUTDIR",
-              help="Directory for the program files (created; left untouched if a check fails).")
+              help="Directory for the program files and their manifest (created; left untouched if a check fails).")
+@click.option("--force", is_flag=True,
+              help="Write into a folder without an fp-post manifest, over files fp-post did not write.")
 @click.option("--mode", type=click.Choice(["joint", "cartesian"]), default=None,
               help="Joint targets (default, post.mode) or Cartesian targets on the positioner.")
 @config_options
 @common_options
 @version_option("fp-post")
 @reports_errors("fp-post")
-def main(traj_file, dialect, outdir, mode, config_file, overrides, dump_config, as_json, verbose, quiet):
+def main(traj_file, dialect, outdir, mode, force, config_file, overrides, dump_config, as_json, verbose, quiet):
     """Write the program for TRAJ.mcap (fp-smooth's output) into OUTDIR, read it back and check
-    it against the trajectory (joints, limits, velocities, times, configurations, signals)."""
+    it against the trajectory (joints, limits, velocities, times, configurations, signals).
+    OUTDIR switches to the new program in one rename; files fp-post did not write stay."""
     from fpcell.post.config import Dialect, Mode
     from fpcell.post.pipeline import post, read_input
 
     if dump_config:
         return echo_config(("post",), config_file, read_input(traj_file)[2], overrides)
-    report = post(traj_file, Dialect(dialect), outdir, Mode(mode) if mode else None, config_file, overrides)
+    report = post(traj_file, Dialect(dialect), outdir, Mode(mode) if mode else None, config_file, overrides, force)
     if as_json:
         echo_json(report)
     elif not quiet:
@@ -33,6 +36,7 @@ def main(traj_file, dialect, outdir, mode, config_file, overrides, dump_config, 
                  f"{report['motions']} motions in {report['parts']} part(s), {report['lines']} lines, "
                  f"cycle time {report['cycle_time_s']:.3f} s (trajectory {report['trajectory_s']:.3f} s) -> {outdir}"]
         lines += [f"  {f['name']}: {f['lines']} lines" for f in report["files"]]
+        lines.append(f"  {report['manifest']}: the files and their sha256 digests")
         lines.append(f"  checks passed: {', '.join(report['checks_passed'])} (max joint error "
                      f"{report['max_joint_error_deg']:.2g} deg, time {report['max_time_error_s']:.2g} s)")
         click.echo("\n".join(lines))

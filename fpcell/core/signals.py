@@ -1,13 +1,13 @@
 """SIGINT and SIGTERM: exit 130 / 143 with one line, no temporary file left, no worker left.
 
 A command runs inside `handled_signals` (fpcell.cli.common does). Either signal raises
-`Interrupted` in the main thread, so every ``finally`` and ``except BaseException`` runs and
-removes its temporary files; the command then calls `exit_on_signal`. Should the main thread
-not get there within `GRACE_S` (stuck in native code, or a library that swallows BaseException,
-as trimesh's optional imports do), a watchdog thread woken by the signal itself
-(signal.set_wakeup_fd) exits for it: it removes the temporary paths registered with
-`temporary`, kills the workers and exits the same way. A step that must not be cut in two (the
-switch of a program folder) runs inside `deferred_signals`: a signal raises at its end, and the
+`Interrupted` in the main thread, so every ``finally`` and ``except BaseException`` runs (a path
+registered with `temporary` is removed as on any exception); the command then calls
+`exit_on_signal`. Should the main thread not get there within `GRACE_S` (stuck in native code,
+or a library that swallows BaseException, as trimesh's optional imports do), a watchdog thread
+woken by the signal itself (signal.set_wakeup_fd) exits for it: it removes the `temporary`
+paths, kills the workers and exits the same way. A step that must not be cut in two (the switch
+of a program folder) runs inside `deferred_signals`: a signal raises at its end, and the
 watchdog waits for it.
 
 `worker_pool` forks workers that ignore SIGINT (a Ctrl-C reaches the whole process group; only
@@ -95,7 +95,7 @@ def exit_on_signal(prog: str, signum: int) -> None:
             signal.signal(handled, signal.SIG_IGN)  # a second Ctrl-C must not cut this exit
     with _exiting, _critical:
         for path in list(_temporaries):
-            _remove(path)
+            remove_path(path)
         for child in multiprocessing.active_children():
             child.kill()
         print(f"{prog}: interrupted by {signal.Signals(signum).name}; no partial output left", file=sys.stderr)
@@ -106,21 +106,26 @@ def exit_on_signal(prog: str, signum: int) -> None:
 
 @contextlib.contextmanager
 def temporary(path: Path) -> Iterator[Path]:
-    """Register ``path`` (a file or folder the block creates) for removal if the watchdog has
-    to exit; on an exception the block's own cleanup removes it."""
+    """Register ``path``, a file or folder the block creates: it is removed if the block raises
+    (a signal included) or the watchdog exits, unless `release` d first."""
     _temporaries.add(path)
     try:
         yield path
+    except BaseException:
+        if path in _temporaries:
+            remove_path(path)
+        raise
     finally:
         _temporaries.discard(path)
 
 
 def release(path: Path) -> None:
-    """``path`` is no longer temporary (it became the output): never remove it."""
+    """``path`` is no longer a `temporary` one (it became the output or its place): keep it."""
     _temporaries.discard(path)
 
 
-def _remove(path: Path) -> None:
+def remove_path(path: Path) -> None:
+    """Remove a file, link or folder tree if it exists."""
     if path.is_dir() and not path.is_symlink():
         shutil.rmtree(path, ignore_errors=True)
     else:

@@ -52,8 +52,8 @@ def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
         return
     target = Path(path)
     sweep_stale(target)
-    with temporary(temp_path(target)) as tmp:
-        try:
+    try:
+        with temporary(temp_path(target)) as tmp:  # removed on any exception; the name is this process's own
             # 0o666 lets the umask decide the final permissions, as for a plain open().
             fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
             with os.fdopen(fd, "wb") as f:
@@ -61,11 +61,8 @@ def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
                 f.flush()
                 os.fsync(f.fileno())
             os.replace(tmp, target)
-        except BaseException as exc:
-            tmp.unlink(missing_ok=True)  # the name is this process's own: no other writer has it
-            if isinstance(exc, OSError):
-                raise UsageError(f"{path}: cannot write: {exc.strerror or exc}") from None
-            raise
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot write: {exc.strerror or exc}") from None
 
 
 def temp_path(target: Path, kind: str = "tmp") -> Path:

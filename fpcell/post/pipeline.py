@@ -1,7 +1,6 @@
 """fp-post end to end: trajectory → program model → dialect files → read back → gate → OUTDIR."""
 
 import os
-import tempfile
 import textwrap
 import time
 from dataclasses import replace
@@ -12,13 +11,15 @@ import numpy as np
 from fpcell.cell.model import Cell, artefact_cell
 from fpcell.core.digest import digest_json
 from fpcell.core.errors import ArtefactError, ConfigError, InfeasibleError, UsageError
-from fpcell.io.atomic import display_name
+from fpcell.core.signals import temporary
+from fpcell.io.atomic import display_name, temp_path
 from fpcell.io.envelope import producer
 from fpcell.io.trajectory import TrajectoryArtefact
 from fpcell.io.trajectory_mcap import read_trajectory_digested
 from fpcell.post.config import Dialect, Mode, PostConfig, post_config
 from fpcell.post.krl import write_krl
 from fpcell.post.krl_reader import read_krl
+from fpcell.post.outdir import claim, install, manifest_bytes, manifest_name
 from fpcell.post.program import Program, build_program
 from fpcell.post.rapid import write_rapid
 from fpcell.post.rapid_reader import read_rapid
@@ -27,9 +28,6 @@ from fpcell.post.safety import GATE_PERIOD_S, SafetyResult, check_commanded
 from fpcell.post.text import external_slots
 from fpcell.post.verify import GateResult, verify
 from fpcell.config import stage_section
-
-EXTENSIONS = {Dialect.RAPID: (".mod",), Dialect.KRL: (".src", ".dat")}
-
 
 def read_input(path: str) -> tuple[TrajectoryArtefact, str, Cell]:
     """The traj artefact, the digest of its bytes and its cell (checked against the recorded digest)."""
@@ -104,11 +102,13 @@ def header(cell: Cell, dialect: Dialect, mode: Mode, traj_digest: str, config_di
 
 
 def post(traj_path: str, dialect: Dialect, outdir: str, mode: Mode | None = None,
-         config_file: str | None = None, overrides: tuple[str, ...] = ()) -> dict:
-    """Write the program into ``outdir`` (created if missing) and return the report.
+         config_file: str | None = None, overrides: tuple[str, ...] = (), force: bool = False) -> dict:
+    """Write the program and its manifest into ``outdir`` (created if missing) and return the report.
 
-    Nothing appears in ``outdir`` unless every gate check passed: the files are written into a
-    temporary directory, read back from there and checked, then moved in.
+    Nothing changes in ``outdir`` unless every gate check passed: the files are written into a
+    new folder beside it, read back from there and checked, and the new folder then takes
+    ``outdir``'s place in one rename, with every entry of ``outdir`` that is not the program it
+    replaces (fpcell.post.outdir). ``force`` writes into a folder fp-post does not own.
     """
     if outdir == "-":
         raise UsageError("-o -: a program is a folder of files, not a stream; give a directory")
@@ -119,24 +119,36 @@ def post(traj_path: str, dialect: Dialect, outdir: str, mode: Mode | None = None
     cfg = post_config(section, sources)
     if mode is not None:
         cfg = replace(cfg, mode=mode)
-    target = Path(outdir)
-    if target.exists() and not target.is_dir():
-        raise UsageError(f"{outdir}: exists and is not a directory; give a directory for the program files")
+    target = Path(os.path.abspath(outdir))
+    if target.is_symlink():  # the folder it names is the one switched
+        target = target.resolve()
+    if not target.name:
+        raise UsageError(f"{outdir}: give a folder for the program, not the file system root")
     head = header(cell, dialect, cfg.mode, traj_digest, digest_json({"post": section}), art.course_ids)
     program = build_program(cell, art, cfg, cfg.mode is Mode.CARTESIAN, head)
     files = _write(cell, program, cfg, dialect)
+    manifest = manifest_name(cfg.program_name)
+    claim(target, outdir, cfg.program_name, [*files, manifest], force)
     from fpcell.cell.collision import CollisionWorld
     world = CollisionWorld(cell)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix=f".{target.name}.", dir=target.parent) as tmp:
-        for name, text in files.items():
-            (Path(tmp) / name).write_bytes(text.encode("ascii"))
-        written = {name: (Path(tmp) / name).read_bytes().decode("ascii") for name in files}
-        gate, safety = _gate(cell, program, cfg, dialect, written, world)
-        if gate.failures:
-            raise InfeasibleError(f"verification failed, nothing written to {outdir}: " + "; ".join(gate.failures[:4])
-                                  + (f"; and {len(gate.failures) - 4} more" if len(gate.failures) > 4 else ""))
-        _move_in(Path(tmp), target, files, cfg.program_name, dialect)
+    data = {name: text.encode("ascii") for name, text in files.items()}
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with temporary(temp_path(target, "new")) as staging:
+            os.mkdir(staging)
+            # the manifest first: a folder a killed run left always says which files are its own
+            (staging / manifest).write_bytes(manifest_bytes(cfg.program_name, dialect.value, traj_digest, data))
+            for name, blob in data.items():
+                (staging / name).write_bytes(blob)
+            written = {name: (staging / name).read_bytes().decode("ascii") for name in files}
+            gate, safety = _gate(cell, program, cfg, dialect, written, world)
+            if gate.failures:
+                raise InfeasibleError(f"verification failed, nothing written to {outdir}: "
+                                      + "; ".join(gate.failures[:4])
+                                      + (f"; and {len(gate.failures) - 4} more" if len(gate.failures) > 4 else ""))
+            install(staging, target)
+    except OSError as e:
+        raise UsageError(f"{outdir}: cannot write the program: {e.strerror or e}") from None
     return _report(art, cell, program, dialect, cfg, files, gate, safety, outdir, time.perf_counter() - t0)
 
 
@@ -163,23 +175,12 @@ def _gate(cell: Cell, program: Program, cfg: PostConfig, dialect: Dialect, files
     return replace(gate, failures=gate.failures + safety.failures, checks=gate.checks + safety.checks), safety
 
 
-def _move_in(tmp: Path, target: Path, files: dict[str, str], stem: str, dialect: Dialect) -> None:
-    """Move the checked files into ``target``; older files of the same program and dialect that
-    the new one no longer has are removed, so no stale part survives."""
-    target.mkdir(exist_ok=True)
-    for old in target.iterdir():
-        if old.suffix in EXTENSIONS[dialect] and old.name not in files and \
-                (old.stem == stem or old.stem.startswith(f"{stem}_")):
-            old.unlink()
-    for name in files:
-        os.replace(tmp / name, target / name)
-
-
 def _report(art, cell, program, dialect, cfg, files, gate, safety, outdir, wall) -> dict:
     lines = {name: text.count("\n") for name, text in files.items()}
     return {
         "output": str(outdir), "dialect": dialect.value, "mode": cfg.mode.value, "cell": cell.reference,
         "files": [{"name": n, "lines": lines[n]} for n in files], "lines": sum(lines.values()),
+        "manifest": manifest_name(cfg.program_name),
         "motions": len(program.t) - 1, "parts": len(program.parts), "courses": len(art.course_ids),
         "exact_stops": int(program.fine.sum()), "extra_stops": gate.extra_stops,
         "signal_steps": sum(len(s) for _, _, s in program.events),
