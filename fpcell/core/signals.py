@@ -61,8 +61,12 @@ def _raise(signum: int, _frame) -> None:
 @contextlib.contextmanager
 def handled_signals(prog: str) -> Iterator[None]:
     """Inside the block SIGINT and SIGTERM raise `Interrupted` (main thread only), backed by the
-    watchdog; the previous handlers come back after it."""
+    watchdog; the previous handlers come back after it. Outside the main thread (which alone
+    receives signals) it does nothing."""
     global _owner
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     _owner = os.getpid()
     read_end, write_end = os.pipe()
     os.set_blocking(write_end, False)
