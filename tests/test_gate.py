@@ -18,6 +18,7 @@ from fpcell.io import write_trajectory
 from fpcell.io.trajectory import JointSeries
 from fpcell.motion.config import smooth_config
 from fpcell.motion.timing import joint_limits
+from fpcell.post.outdir import manifest_bytes
 from fpcell.post.synthetic import WAYPOINTS_DEG, synthetic_trajectory
 from post_cases import run_post
 
@@ -27,15 +28,18 @@ COURSE_S = 6.0  # the synthetic course 0 runs from t = 4 s to 10 s
 
 @pytest.fixture
 def out(tmp_path):
-    """An existing OUTDIR with a file of its own: a refusal must leave exactly that."""
+    """An existing OUTDIR of fp-post's (a manifest, of no program files yet) with a file of the
+    user's: a refusal must leave exactly that."""
     d = tmp_path / "out"
     d.mkdir()
     (d / "keep.txt").write_text("x")
+    (d / "fpcell.manifest.json").write_bytes(manifest_bytes("fpcell", "krl", "sha256:" + "0" * 64, {}))
     return d
 
 
 def untouched(out) -> bool:
-    return [p.name for p in out.iterdir()] == ["keep.txt"] and not list(out.parent.glob(".out.*"))
+    return (sorted(p.name for p in out.iterdir()) == ["fpcell.manifest.json", "keep.txt"]
+            and not list(out.parent.glob(".out.*")))
 
 
 def bumped(art, joint: int, amplitude_deg: float, ta: float, tb: float):

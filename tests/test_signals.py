@@ -200,3 +200,26 @@ def test_watchdog_exits_when_the_interrupt_is_swallowed(tmp_path, sig):
     assert p.returncode == 128 + sig, err.decode()
     assert err.decode() == f"swallower: interrupted by {signal.Signals(sig).name}; no partial output left\n"
     assert not tmp.exists()
+
+
+DEFERRER = textwrap.dedent("""
+    import os, signal, sys
+    from fpcell.core.signals import deferred_signals, handled_signals
+
+    with handled_signals("deferrer"):
+        try:
+            with deferred_signals():
+                os.kill(os.getpid(), signal.SIGTERM)
+                for _ in range(1000):  # the handler runs in here, and must not raise
+                    pass
+                print("the block ran to its end", flush=True)
+        except KeyboardInterrupt as e:
+            print("then", type(e).__name__, e.exit_code, flush=True)
+            sys.exit(e.exit_code)
+""")
+
+
+def test_a_signal_inside_deferred_signals_raises_at_the_end_of_the_block():
+    r = subprocess.run([sys.executable, "-c", DEFERRER], capture_output=True, timeout=60)
+    assert r.returncode == 143, r.stderr
+    assert r.stdout == b"the block ran to its end\nthen Interrupted 143\n"

@@ -128,7 +128,10 @@ def post(traj_path: str, dialect: Dialect, outdir: str, mode: Mode | None = None
     program = build_program(cell, art, cfg, cfg.mode is Mode.CARTESIAN, head)
     files = _write(cell, program, cfg, dialect)
     manifest = manifest_name(cfg.program_name)
-    claim(target, outdir, cfg.program_name, [*files, manifest], force)
+    try:
+        claim(target, outdir, cfg.program_name, [*files, manifest], force)
+    except OSError as e:
+        raise UsageError(f"{outdir}: cannot read: {e.strerror or e}") from None
     from fpcell.cell.collision import CollisionWorld
     world = CollisionWorld(cell)
     data = {name: text.encode("ascii") for name, text in files.items()}
