@@ -102,9 +102,12 @@ def exit_on_signal(prog: str, signum: int) -> None:
             remove_path(path)
         for child in multiprocessing.active_children():
             child.kill()
-        print(f"{prog}: interrupted by {signal.Signals(signum).name}; no partial output left", file=sys.stderr)
-        sys.stdout.flush()
-        sys.stderr.flush()
+        try:
+            print(f"{prog}: interrupted by {signal.Signals(signum).name}; no partial output left", file=sys.stderr)
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except OSError:  # a reader that went away (a closed pipe) gets no line
+            pass
         os._exit(128 + signum)
 
 
