@@ -223,3 +223,44 @@ def test_a_signal_inside_deferred_signals_raises_at_the_end_of_the_block():
     r = subprocess.run([sys.executable, "-c", DEFERRER], capture_output=True, timeout=60)
     assert r.returncode == 143, r.stderr
     assert r.stdout == b"the block ran to its end\nthen Interrupted 143\n"
+
+
+POOL = textwrap.dedent("""
+    import time
+    from fpcell.core.signals import exit_on_signal, handled_signals, worker_pool
+
+    def work(k):
+        time.sleep(60)
+        return k
+
+    with handled_signals("pooler"):
+        try:
+            with worker_pool(2) as pool:  # as fp-plan and fp-smooth use it
+                print("running", flush=True)
+                pool.map(work, range(4), chunksize=1)
+        except KeyboardInterrupt as e:
+            exit_on_signal("pooler", e.signum)
+""")
+
+
+def ignores(pid: int, sig: int) -> bool:
+    """Whether process ``pid`` ignores ``sig`` (SigIgn in /proc/PID/status)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("SigIgn:"):
+            return bool(int(line.split()[1], 16) >> (sig - 1) & 1)
+    return False
+
+
+@pytest.mark.parametrize("sig,group", [(signal.SIGINT, True), (signal.SIGTERM, False), (signal.SIGKILL, False)])
+def test_pool_workers_die_with_their_parent(sig, group):
+    p = subprocess.Popen([sys.executable, "-c", POOL], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         start_new_session=True)
+    assert p.stdout.readline() == b"running\n"
+    assert poll(lambda: len(children(p.pid)) == 2 and all(ignores(w, signal.SIGINT) for w in children(p.pid)))
+    workers = children(p.pid)
+    (os.killpg if group else os.kill)(p.pid, sig)
+    assert poll(lambda: not any(running(w) for w in workers), 10.0), "a worker outlived its parent"
+    _, err = p.communicate(timeout=30)
+    assert p.returncode == (128 + sig if sig != signal.SIGKILL else -sig)
+    assert err.decode() == ("" if sig == signal.SIGKILL else
+                            f"pooler: interrupted by {signal.Signals(sig).name}; no partial output left\n")
