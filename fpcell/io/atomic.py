@@ -54,15 +54,20 @@ def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
     sweep_stale(target)
     try:
         with temporary(temp_path(target)) as tmp:  # removed on any exception; the name is this process's own
-            # 0o666 lets the umask decide the final permissions, as for a plain open().
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
-            with os.fdopen(fd, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
+            write_synced(tmp, data)
             os.replace(tmp, target)
     except OSError as exc:
         raise UsageError(f"{path}: cannot write: {exc.strerror or exc}") from None
+
+
+def write_synced(path: Path, data: bytes) -> None:
+    """Create the file ``path`` (it must not exist) with ``data``, on disk when this returns."""
+    # 0o666 lets the umask decide the final permissions, as for a plain open().
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+    with os.fdopen(fd, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
 
 
 def temp_path(target: Path, kind: str = "tmp") -> Path:

@@ -12,7 +12,7 @@ from fpcell.cell.model import Cell, artefact_cell
 from fpcell.core.digest import digest_json
 from fpcell.core.errors import ArtefactError, ConfigError, InfeasibleError, UsageError
 from fpcell.core.signals import temporary
-from fpcell.io.atomic import display_name, temp_path
+from fpcell.io.atomic import display_name, temp_path, write_synced
 from fpcell.io.envelope import producer
 from fpcell.io.trajectory import TrajectoryArtefact
 from fpcell.io.trajectory_mcap import read_trajectory_digested
@@ -140,9 +140,9 @@ def post(traj_path: str, dialect: Dialect, outdir: str, mode: Mode | None = None
         with temporary(temp_path(target, "new")) as staging:
             os.mkdir(staging)
             # the manifest first: a folder a killed run left always says which files are its own
-            (staging / manifest).write_bytes(manifest_bytes(cfg.program_name, dialect.value, traj_digest, data))
+            write_synced(staging / manifest, manifest_bytes(cfg.program_name, dialect.value, traj_digest, data))
             for name, blob in data.items():
-                (staging / name).write_bytes(blob)
+                write_synced(staging / name, blob)
             written = {name: (staging / name).read_bytes().decode("ascii") for name in files}
             gate, safety = _gate(cell, program, cfg, dialect, written, world)
             if gate.failures:
