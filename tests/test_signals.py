@@ -214,12 +214,15 @@ DEFERRER = textwrap.dedent("""
                     pass
                 print("the block ran to its end", flush=True)
         except KeyboardInterrupt as e:
+            os.kill(os.getpid(), signal.SIGINT)  # a second signal must not cut the cleanup
+            for _ in range(1000):
+                pass
             print("then", type(e).__name__, e.exit_code, flush=True)
             sys.exit(e.exit_code)
 """)
 
 
-def test_a_signal_inside_deferred_signals_raises_at_the_end_of_the_block():
+def test_a_signal_inside_deferred_signals_raises_at_its_end_and_a_second_is_ignored():
     r = subprocess.run([sys.executable, "-c", DEFERRER], capture_output=True, timeout=60)
     assert r.returncode == 143, r.stderr
     assert r.stdout == b"the block ran to its end\nthen Interrupted 143\n"

@@ -35,6 +35,7 @@ _PR_SET_PDEATHSIG = 1
 _owner = 0  # pid of the process that installed the handlers; a forked child is not it
 _deferred = 0  # depth of deferred_signals blocks
 _pending: list[int] = []  # signals received inside them
+_raised = False  # an Interrupted was raised: later signals are ignored (the watchdog still exits)
 _critical = threading.RLock()  # held by deferred_signals, taken by the watchdog before it cleans up
 _exiting = threading.Lock()  # one exit line, whichever thread gets there first
 _temporaries: set[Path] = set()
@@ -50,11 +51,15 @@ class Interrupted(KeyboardInterrupt):
 
 
 def _raise(signum: int, _frame) -> None:
+    global _raised
     if os.getpid() != _owner:  # a freshly forked worker, before its initializer ran
         os._exit(128 + signum)
+    if _raised:  # the first one is on its way out: a second must not cut its cleanup short
+        return
     if _deferred:
         _pending.append(signum)
         return
+    _raised = True
     raise Interrupted(signum)
 
 
@@ -63,11 +68,11 @@ def handled_signals(prog: str) -> Iterator[None]:
     """Inside the block SIGINT and SIGTERM raise `Interrupted` (main thread only), backed by the
     watchdog; the previous handlers come back after it. Outside the main thread (which alone
     receives signals) it does nothing."""
-    global _owner
+    global _owner, _raised
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    _owner = os.getpid()
+    _owner, _raised = os.getpid(), False
     read_end, write_end = os.pipe()
     os.set_blocking(write_end, False)
     done = threading.Event()
@@ -142,7 +147,7 @@ def remove_path(path: Path) -> None:
 @contextlib.contextmanager
 def deferred_signals() -> Iterator[None]:
     """Run a block that a signal must not cut: a signal received inside raises at its end."""
-    global _deferred
+    global _deferred, _raised
     with _critical:
         _deferred += 1
         try:
@@ -152,6 +157,7 @@ def deferred_signals() -> Iterator[None]:
     if not _deferred and _pending:
         signum = _pending[0]
         _pending.clear()
+        _raised = True
         raise Interrupted(signum)
 
 
