@@ -10,7 +10,6 @@ join and the jerk bounded); a course keeps its planned first and last state so t
 transits still end where they were planned and checked.
 """
 
-import multiprocessing
 import time
 from dataclasses import dataclass
 
@@ -22,6 +21,7 @@ from fpcell.core import se3
 from fpcell.core.digest import digest_json
 from fpcell.core.errors import ConfigError
 from fpcell.core.fields import SourceMap, source_of
+from fpcell.core.signals import worker_pool
 from fpcell.core.worksize import MAX_DENSE_SAMPLES, check_size
 from fpcell.graph.build import T_TASK_TCP
 from fpcell.graph.config import graph_config
@@ -273,7 +273,7 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     global _WORKER
     _WORKER = (cell, cfg, gcfg, world, plan, cut, labels)
     if jobs > 1:
-        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        with worker_pool(jobs) as pool:
             results = pool.map(_smooth_one, range(len(cut)), chunksize=1)
     else:
         results = []
