@@ -10,6 +10,7 @@ midpoints and the transits); graph, plan and smooth use --jobs worker processes.
 
 import argparse
 import json
+import shutil
 import subprocess
 import sys
 import time
@@ -44,6 +45,7 @@ def main() -> None:
                  "--set", f"graph.directions={a.directions}", "--jobs", str(a.jobs))
     total += run("fp-plan", "fp-plan", str(out / "graph.npz"), "-o", str(out / "plan.mcap"), "--jobs", str(a.jobs))
     total += run("fp-smooth", "fp-smooth", str(out / "plan.mcap"), "-o", str(out / "traj.mcap"), "--jobs", str(a.jobs))
+    shutil.rmtree(out / "krl", ignore_errors=True)  # fp-post from scratch (and no folder of an older run to refuse)
     total += run("fp-post", "fp-post", str(out / "traj.mcap"), "--dialect", "krl", "-o", str(out / "krl"))
     info = subprocess.run([str(BIN / "fp-info"), str(out / "traj.mcap"), "--json"], check=True,
                           capture_output=True, text=True).stdout
