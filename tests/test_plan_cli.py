@@ -95,3 +95,21 @@ def test_plan_bytes_deterministic(planar):
     _, a = plan(planar, "det-a", "plan.algorithm=paper")
     _, b = plan(planar, "det-b", "plan.algorithm=paper")
     assert a.read_bytes() == b.read_bytes()
+
+
+def test_stage_two_stays_inside_the_sampled_range(tmp_path):
+    """A tilt sampled over [0, 60]° with its optimum at 0°: stage II's band around it stays inside
+    the range (it went to −5°, inside the mechanical limits but outside what the user allowed)."""
+    d = tmp_path
+    r = invoke(fp_path, "--cell", "irb6700-mold", "-o", d / "path.npz", "--set",
+               "path.plies=[{name: ply_0, method: plane, angle_deg: 0}]")
+    assert r.exit_code == 0, r.output
+    r = invoke(fp_graph, d / "path.npz", "--cell", "irb6700-mold", "-o", d / "graph.npz", "--set",
+               "graph.courses=[ply_0/006]", "--set", "graph.collision=lazy", "--set",
+               "graph.positioner=[{axis: axis_1, step_deg: 5, range_deg: [0, 60]}, {axis: axis_2, step_deg: 5}]")
+    assert r.exit_code == 0, r.output
+    r = invoke(fp_plan, d / "graph.npz", "-o", d / "plan.mcap")
+    assert r.exit_code == 0, r.output
+    tilt = np.degrees(read_trajectory(d / "plan.mcap", "plan", 1).knots.q[:, 6])
+    assert tilt.min() >= -1e-9 and tilt.max() <= 60 + 1e-9
+    assert tilt.min() < 1.0  # the optimum is at the range's edge: the test bites

@@ -11,10 +11,13 @@ from fpcell.core.worksize import MAX_POSITIONER_SAMPLES, check_size, count
 
 @dataclass(frozen=True)
 class GraphConfig:
-    """Positioner sample values per axis (tuple of (m_a,) arrays, rad), singularity margins,
-    collision mode, course selection patterns and the directions built (forward | both)."""
+    """Positioner sample values per axis (tuple of (m_a,) arrays, rad) and the range each axis may
+    take (``axis_ranges``: (lower, upper) rad, its ``range_deg`` or else its limits; an endless
+    axis its limits; stage II of fp-plan stays inside it too), singularity margins, collision
+    mode, course selection patterns and the directions built (forward | both)."""
 
     axis_samples: tuple[np.ndarray, ...]
+    axis_ranges: tuple[tuple[float, float], ...]
     wrist_min: float
     elbow_min: float
     shoulder_min: float
@@ -43,6 +46,7 @@ def graph_config(section: dict, cell: Cell, source: str | SourceMap) -> GraphCon
         f.fail(f"expected {len(lim.names)} entries (one per axis of the {cell.name} positioner: "
                f"{', '.join(lim.names)}), got {len(axes)}", "positioner")
     spans = []  # per axis: its Fields, step_deg, first sample and step (rad), number of samples
+    ranges = []  # per axis: (lower, upper) rad it may take
     for a, name, lo, hi, endless in zip(axes, lim.names, lim.lower, lim.upper, lim.endless):
         if a.has("axis") and a.string("axis") != name:
             a.fail(f"expected axis {name} here (axes in base-to-flange order)", "axis")
@@ -59,10 +63,13 @@ def graph_config(section: dict, cell: Cell, source: str | SourceMap) -> GraphCon
                 a.fail(f"range {np.degrees(r).round(3).tolist()} deg is more than one turn of the endless axis",
                        "range_deg")
             spans.append((a, step_deg, r[0], step, _count(r[0], r[1], step)))
+            ranges.append((float(r[0]), float(r[1])) if not endless else (float(lo), float(hi)))
         elif endless:  # one turn from -180 deg, without its end
             spans.append((a, step_deg, -np.pi, step, _count(0.0, 2 * np.pi, step, end=1)))
+            ranges.append((float(lo), float(hi)))
         else:
             spans.append((a, step_deg, lo, step, _count(lo, hi, step)))
+            ranges.append((float(lo), float(hi)))
         a.done()
     check_size(float(np.prod([n for *_, n in spans])), MAX_POSITIONER_SAMPLES,
                "positioner samples per task point", source_of(source, "graph.positioner"),
@@ -72,6 +79,7 @@ def graph_config(section: dict, cell: Cell, source: str | SourceMap) -> GraphCon
     s = f.sub("singularity")
     cfg = GraphConfig(
         axis_samples=tuple(samples),
+        axis_ranges=tuple(ranges),
         wrist_min=s.number("wrist_min", nonnegative=True, below=1),
         elbow_min=s.number("elbow_min", nonnegative=True, below=1),
         shoulder_min=s.number("shoulder_min_m", nonnegative=True, maximum=10),

@@ -179,8 +179,8 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph
         band = q_P[:, None, :] + mesh[None]
         nodes = evaluate(cell, gcfg, course.frames, band, world if gcfg.collision == "exact" else None)
         status = nodes.status.copy()
-        lim = cell.positioner.limits
-        outside = ~np.all((band >= lim.lower) & (band <= lim.upper), axis=2)
+        lo, hi = np.array(gcfg.axis_ranges).T  # the sampled range_deg (or the limits): stage II stays inside
+        outside = ~np.all((band >= lo) & (band <= hi), axis=2)
         status[outside] = Status.JOINT_LIMIT
         lg2 = layered(cell, cfg, course.frames, nodes.q_R, status, band, band_dims,
                       np.full(len(dims), r.step), shared=False)
