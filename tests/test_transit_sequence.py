@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from fpcell.transit.config import Sequencing
-from fpcell.transit.sequence import sequence_courses, tour_time, transit_costs
+from fpcell.transit.sequence import sequence_courses, sequence_plies, tour_time, transit_costs
 
 MODES = (Sequencing.SAME, Sequencing.ALTERNATE, Sequencing.CHOSEN)
 
@@ -100,3 +100,25 @@ def test_costs_with_acceleration_are_rest_to_rest_profiles():
     end[1, 0] = [1.0]   # triangle 2·sqrt(1/1) = 2 s
     C = transit_costs(start, end, np.array([2.0]), acceleration=np.array([1.0]))
     assert C[0, 0, 1, 0] == pytest.approx(4.0) and C[1, 0, 0, 0] == pytest.approx(2.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), sizes=st.lists(st.integers(1, 5), min_size=1, max_size=4),
+       mode=st.sampled_from(MODES), exact_max=st.sampled_from([0, 8]))
+def test_plies_stay_plies(seed, sizes, mode, exact_max):
+    """Each ply's courses are laid together, the plies in the order of their first course (here
+    interleaved in the given order), the mode holds within each ply, and the result is never
+    worse than the given order regrouped by ply."""
+    rng = np.random.default_rng(seed)
+    plies = rng.permutation(np.repeat([f"ply{k}" for k in range(len(sizes))], sizes))
+    n = len(plies)
+    C = random_costs(seed, n)
+    seq = sequence_plies(C, plies, mode, rng.random(n) < 0.5, exact_max=exact_max)
+    assert sorted(seq.order.tolist()) == list(range(n))
+    laid = plies[seq.order]
+    blocks = [label for k, label in enumerate(laid) if k == 0 or laid[k - 1] != label]
+    assert blocks == list(dict.fromkeys(plies))  # contiguous, in their given order
+    for label in blocks:
+        assert allowed(mode, seq.reverse[laid == label])
+    assert seq.time <= seq.baseline_time + 1e-9
+    assert seq.time == pytest.approx(tour_time(C, seq.order, seq.reverse))

@@ -339,7 +339,9 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
         if world is None:
             from fpcell.cell.collision import CollisionWorld
             world = CollisionWorld(cell)
-        seq, mode = sequence(cell, [tuple(x and x[2] for x in pair) for pair in options], tcfg)
+        ids_ = [next(x[1] for x in pair if x is not None).course_id for pair in options]
+        plies = [cid.rsplit("/", 1)[0] if "/" in cid else "" for cid in ids_]  # fp-path names courses <ply>/<k>
+        seq, mode = sequence(cell, [tuple(x and x[2] for x in pair) for pair in options], tcfg, plies)
         motions = order_motions(cell, options, seq)
         ids = [c.course_id for _, c, _ in motions]
         transits = plan_transits(cell, world, [m for _, _, m in motions], ids, tcfg)

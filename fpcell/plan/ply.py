@@ -16,7 +16,7 @@ import numpy as np
 from fpcell.cell.model import Cell
 from fpcell.plan.course import CourseMotion
 from fpcell.transit.config import Sequencing, TransitConfig
-from fpcell.transit.sequence import Sequence, sequence_courses, transit_costs
+from fpcell.transit.sequence import Sequence, sequence_plies, transit_costs
 from fpcell.transit.transit import Transit, TransitPlanner
 from fpcell.transit.workspace import decompose
 
@@ -47,8 +47,9 @@ def nearest_turn(cell: Cell, q: np.ndarray, reference: np.ndarray) -> np.ndarray
 
 
 def sequence(cell: Cell, options: list[tuple[CourseMotion | None, CourseMotion | None]],
-             cfg: TransitConfig) -> tuple[Sequence, Sequencing]:
+             cfg: TransitConfig, plies) -> tuple[Sequence, Sequencing]:
     """Order and directions of the planned courses minimising the estimated non-productive time,
+    each ply's courses together and the plies in their given order (``plies``: each course's ply),
     and the mode applied. options[i] = (forward, reversed) plans of course i, None where that
     direction has none (its costs are infinite). ``cfg.sequencing`` applies where it leaves a
     finite time; else (e.g. ``alternate`` without reversed plans) the directions are chosen among
@@ -65,10 +66,10 @@ def sequence(cell: Cell, options: list[tuple[CourseMotion | None, CourseMotion |
     C[np.isnan(C)] = np.inf
     given_reverse = np.array([forward is None for forward, _ in options])
     mode = cfg.sequencing
-    seq = sequence_courses(C, mode, given_reverse, exact_max=cfg.exact_max_courses)
+    seq = sequence_plies(C, plies, mode, given_reverse, exact_max=cfg.exact_max_courses)
     if not np.isfinite(seq.time) and mode is not Sequencing.CHOSEN:
         mode = Sequencing.CHOSEN
-        seq = sequence_courses(C, mode, given_reverse, exact_max=cfg.exact_max_courses)
+        seq = sequence_plies(C, plies, mode, given_reverse, exact_max=cfg.exact_max_courses)
     return seq, mode
 
 

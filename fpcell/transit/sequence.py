@@ -7,7 +7,8 @@ time under an acceleration limit) from end[i, d] to start[j, e], plus the fixed 
 approach time (``transit_costs``); any other (n, 2, n, 2) cost array, e.g. from planned and timed
 transits, works as well.
 
-The sequencing mode (``Sequencing``) constrains the directions: GIVEN keeps the path's order and
+``sequence_plies`` keeps the courses of each ply together and the plies in their given order (a
+ply boundary is where a program may pause). The sequencing mode (``Sequencing``) constrains the directions: GIVEN keeps the path's order and
 directions; SAME lays every course in one direction, ALTERNATE alternates along the sequence (either
 starting direction), CHOSEN picks each one. Up to ``exact_max`` courses the order is exact (dynamic
 programming over subsets, states (set, last course, its direction)); above, nearest neighbour then
@@ -86,6 +87,30 @@ def sequence_courses(C: np.ndarray, mode: Sequencing, given_reverse=None, exact_
     if time > baseline_time:
         order, reverse, time = given, baseline_reverse, baseline_time
     return Sequence(order, reverse, time, given_time, baseline_time, method)
+
+
+def sequence_plies(C: np.ndarray, plies, mode: Sequencing, given_reverse=None, exact_max: int = 12) -> Sequence:
+    """``sequence_courses`` with the courses of a ply laid together and the plies in the order of
+    their first course (``plies`` (n,): each course's ply): each ply is sequenced among its own
+    courses and the plies are joined in order; never worse than the given order regrouped by ply
+    with the directions the mode allows chosen at best (``baseline_time``). GIVEN keeps the given
+    order as it is."""
+    labels = list(dict.fromkeys(plies))
+    if len(labels) == 1 or mode is Sequencing.GIVEN:
+        return sequence_courses(C, mode, given_reverse, exact_max)
+    n = C.shape[0]
+    given_reverse = np.zeros(n, dtype=bool) if given_reverse is None else np.asarray(given_reverse, dtype=bool)
+    groups = [np.flatnonzero(np.asarray(plies) == label) for label in labels]
+    parts = [sequence_courses(C[np.ix_(g, [0, 1], g, [0, 1])], mode, given_reverse[g], exact_max) for g in groups]
+    order = np.concatenate([g[part.order] for g, part in zip(groups, parts)])
+    reverse = np.concatenate([part.reverse for part in parts])
+    time = tour_time(C, order, reverse)
+    grouped = np.concatenate(groups)
+    baseline_time, baseline_reverse = _best_directions(C, grouped, mode)
+    if time > baseline_time:
+        order, reverse, time = grouped, baseline_reverse, baseline_time
+    method = "exact" if all(part.method == "exact" for part in parts) else "heuristic"
+    return Sequence(order, reverse, time, tour_time(C, np.arange(n), given_reverse), baseline_time, method)
 
 
 def _parities(mode: Sequencing) -> tuple[int, ...]:
