@@ -153,3 +153,25 @@ def test_mold_ply_both_ways_smoothed_and_posted(tmp_path):
     assert report["violations"] == 0 and len(report["transits"]) == 1
     assert report["transit_time_s"] < 30.0
     invoke(fp_post, d / "traj.mcap", "--dialect", "rapid", "-o", d / "rapid")
+
+
+def test_unplanned_courses_are_reported_before_transits(ply, monkeypatch):
+    """A course without a plan is the report: fp-plan does not try the transits first (one failed
+    transit used to hide every unplanned course behind it)."""
+    import fpcell.plan.pipeline as pipeline
+    real = pipeline.plan_course
+
+    def second_dies(cell, cfg, gsection, course, *args, **kwargs):
+        if course.course_id == "helix+45/001":
+            return None, pipeline.CourseReport(course.course_id, 3, "window"), pipeline.Stats(stages=[])
+        return real(cell, cfg, gsection, course, *args, **kwargs)
+
+    def no_transits(*args, **kwargs):
+        raise AssertionError("transits tried while a course has no plan")
+
+    monkeypatch.setattr(pipeline, "plan_course", second_dies)
+    monkeypatch.setattr(pipeline, "plan_transits", no_transits)
+    r = CliRunner().invoke(fp_plan, [str(ply / "graph.npz"), "-o", str(ply / "unplanned.mcap")])
+    assert r.exit_code == 5, r.output
+    assert "1 of 2 courses have no motion" in r.output and "helix+45/001: every path dies at task point 3 (window)" in r.output
+    assert not (ply / "unplanned.mcap").exists()

@@ -296,7 +296,9 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     Returns the trajectory artefact (None if no course is planned), the courses that no
     direction has a plan for, and the run's figures (wall time is kept out of the artefact).
     ``source`` and ``transit_source`` name where the two sections come from in error messages.
-    InfeasibleError naming both courses when a transit cannot be found."""
+    Transits are tried only when every course has a plan (else the unplanned courses are the
+    report, not a transit that would hide them). InfeasibleError naming both courses when a
+    transit cannot be found."""
     cfg = plan_config(section, source)
     tcfg = transit_config(transit_section, transit_source)  # checked also when no transit is planned
     gsection = graph.envelope.config["graph"]
@@ -335,7 +337,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     reports = [failed[cid] for cid, pair in options.items() if pair == [None, None]]
     options = [pair for pair in options.values() if pair != [None, None]]
     ply = {}
-    if cfg.transits and len(options) > 1:
+    if cfg.transits and len(options) > 1 and not reports:  # unplanned courses are reported first, not hidden
         if world is None:
             from fpcell.cell.collision import CollisionWorld
             world = CollisionWorld(cell)
