@@ -27,6 +27,7 @@ from fpcell.motion.config import smooth_config
 from fpcell.plan.config import plan_config
 from fpcell.post.config import post_config
 from fpcell.transit.config import transit_config
+from quick_chain import planar_chain
 
 PLANAR = load_cell("planar-2r")
 
@@ -48,16 +49,8 @@ def refused(r, code: int, *texts: str) -> str:
 
 @pytest.fixture(scope="module")
 def planar(tmp_path_factory):
-    """A quick planar-2r path (1 course, 100 points), graph (2° positioner step) and plan."""
-    d = tmp_path_factory.mktemp("bad-input")
-    assert invoke(fp_path, "--cell", "planar-2r", "-o", d / "path.npz").exit_code == 0
-    r = invoke(fp_graph, d / "path.npz", "--cell", "planar-2r", "-o", d / "graph.npz",
-               "--set", "graph.positioner=[{step_deg: 2}]")
-    assert r.exit_code == 0, r.output
-    r = invoke(fp_plan, d / "graph.npz", "-o", d / "plan.mcap", "--set", "plan.algorithm=velocity",
-               "--set", "plan.refine=[]")
-    assert r.exit_code == 0, r.output
-    return d
+    """A quick planar-2r path, graph and plan (``quick_chain``)."""
+    return planar_chain(tmp_path_factory.mktemp("bad-input"))
 
 
 # --- part meshes -------------------------------------------------------------------------------

@@ -19,6 +19,7 @@ from fpcell.cli.smooth import main as fp_smooth
 from fpcell.config import load_stage_config
 from fpcell.motion.verification import Violation
 from post_cases import write_input
+from quick_chain import planar_chain
 
 COMMANDS = {"fp-info": fp_info, "fp-path": fp_path, "fp-graph": fp_graph, "fp-plan": fp_plan,
             "fp-smooth": fp_smooth, "fp-post": fp_post}
@@ -30,16 +31,8 @@ def invoke(cmd, *args):
 
 @pytest.fixture(scope="module")
 def planar(tmp_path_factory):
-    """A quick planar-2r path, graph (2° positioner step) and plan."""
-    d = tmp_path_factory.mktemp("options")
-    assert invoke(fp_path, "--cell", "planar-2r", "-o", d / "path.npz").exit_code == 0
-    r = invoke(fp_graph, d / "path.npz", "--cell", "planar-2r", "-o", d / "graph.npz",
-               "--set", "graph.positioner=[{step_deg: 2}]")
-    assert r.exit_code == 0, r.output
-    r = invoke(fp_plan, d / "graph.npz", "-o", d / "plan.mcap", "--set", "plan.algorithm=velocity",
-               "--set", "plan.refine=[]")
-    assert r.exit_code == 0, r.output
-    return d
+    """A quick planar-2r path, graph and plan (``quick_chain``)."""
+    return planar_chain(tmp_path_factory.mktemp("options"))
 
 
 def test_config_file_with_other_sections_keeps_the_cell_process_file(tmp_path):
