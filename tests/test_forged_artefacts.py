@@ -142,13 +142,6 @@ NPZ_CASES = [  # (id, kind, edit, member named in the message)
 ]
 
 
-@pytest.mark.parametrize("case", NPZ_CASES, ids=[c[0] for c in NPZ_CASES])
-def test_forged_npz_artefacts_are_refused(inputs, tmp_path, case):
-    _, kind, edit, member = case
-    forged = edit_npz(inputs[kind], tmp_path / KINDS[kind][0], kind, edit)
-    refused(run_stage(kind, forged, tmp_path / "out"), kind, forged, member)
-
-
 def single_knot(art):
     k = art.knots
     return dataclasses.replace(art, knots=JointSeries(k.t[:1], k.q[:1]), course=art.course[:1],
@@ -206,10 +199,15 @@ TRAJECTORY_CASES = [  # (id, kind, edit, member named in the message)
 ]
 
 
-@pytest.mark.parametrize("case", TRAJECTORY_CASES, ids=[c[0] for c in TRAJECTORY_CASES])
-def test_forged_trajectories_are_refused(inputs, tmp_path, case):
+FORGED = [(case, edit_npz) for case in NPZ_CASES] + [(case, edit_trajectory) for case in TRAJECTORY_CASES]
+
+
+@pytest.mark.parametrize("case, rewrite", FORGED, ids=[c[0] for c, _ in FORGED])
+def test_forged_artefacts_are_refused(inputs, tmp_path, case, rewrite):
+    """Each forged artefact, rewritten by the project's own writer (npz or MCAP), is refused by
+    the stage that reads it, naming the member."""
     _, kind, edit, member = case
-    forged = edit_trajectory(inputs[kind], tmp_path / KINDS[kind][0], kind, edit)
+    forged = rewrite(inputs[kind], tmp_path / KINDS[kind][0], kind, edit)
     refused(run_stage(kind, forged, tmp_path / "out"), kind, forged, member)
 
 
