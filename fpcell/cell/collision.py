@@ -210,6 +210,20 @@ class CollisionWorld:
         q_R, q_P = self._joints(q_R, q_P)
         return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), set(GROUPS), False)
 
+    @property
+    def joints_apart(self) -> np.ndarray:
+        """(pairs,) int: for a pair of two link shapes of one mechanism (robot links, or positioner
+        links), how many joints lie between their frames; 0 for every other pair."""
+        return self._joints_apart
+
+    def check_links(self, q_R, q_P, pairs: np.ndarray) -> CollisionResult:
+        """The pairs selected by the mask ``pairs`` (pairs,) bool — link shapes of a mechanism
+        against each other (``joints_apart`` > 0) — for robot joints q_R (N, J) and positioner axes
+        q_P (N, nP): what a cell's envelopes alone decide."""
+        q_R, q_P = self._joints(q_R, q_P)
+        mask = np.asarray(pairs, dtype=bool) & (self._joints_apart > 0)
+        return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), {"robot-self", "positioner"}, True, mask)
+
     def check_head_vs_part(self, T_part_flange, exact: bool = False) -> CollisionResult:
         """Head body vs part for flange poses T_part_flange (n, 4, 4) in the part frame — the
         head-part pairs of every node of a task point (``exact``: fcl on every pair, no filter)."""
@@ -308,6 +322,9 @@ class CollisionWorld:
         self._pa = np.array([c[1] for c in candidates], dtype=int)
         self._pb = np.array([c[2] for c in candidates], dtype=int)
         self._pair_names = tuple(f"{self._bodies[a].name} vs {self._bodies[b].name}" for _, a, b in candidates)
+        self._joints_apart = np.array([abs(self._bodies[a].frame - self._bodies[b].frame)
+                                       if self._bodies[a].role == self._bodies[b].role in ("robot", "positioner") else 0
+                                       for _, a, b in candidates], dtype=int)
         reach = [self._reach(i) for i in range(len(self._bodies))]  # head-part poses come from the caller:
         self._can_meet = np.array([g == GROUPS.index("head-part") or self._within_reach(reach, a, b)
                                    for g, a, b in candidates], dtype=bool)
@@ -438,10 +455,11 @@ class CollisionWorld:
         t[:, m] = (F[..., :3, :3] @ self._t_cb[m, :, None])[..., 0] + F[..., :3, 3]
         return R, t
 
-    def _run(self, poses, n: int, groups: set[str], filtered: bool) -> CollisionResult:
-        """Evaluate the pairs of ``groups`` for n nodes in chunks; ``poses(slice)`` gives a chunk's
-        (R, t) as from ``_poses``. Filtered runs skip the pairs out of each other's reach."""
-        wanted = np.isin(self._group, [GROUPS.index(g) for g in groups])
+    def _run(self, poses, n: int, groups: set[str], filtered: bool, only=True) -> CollisionResult:
+        """Evaluate the pairs of ``groups`` (and of the mask ``only``, (pairs,) bool) for n nodes in
+        chunks; ``poses(slice)`` gives a chunk's (R, t) as from ``_poses``. Filtered runs skip the
+        pairs out of each other's reach."""
+        wanted = np.isin(self._group, [GROUPS.index(g) for g in groups]) & only
         pairs = np.flatnonzero(wanted & (self._can_meet | (not filtered)))
         pair = np.full(n, -1, dtype=np.int16)
         tests = np.zeros(n, dtype=np.int32)

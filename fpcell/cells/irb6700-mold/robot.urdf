@@ -16,9 +16,9 @@
   <!-- rotating column (frame at the height of axis 2, on axis 1) and shoulder around axis 2 -->
   <link name="link_1">
     <collision name="column"><origin xyz="0 0 -0.39"/><geometry><cylinder radius="0.42" length="0.28"/></geometry></collision>
-    <collision name="shoulder"><origin xyz="0.15 0 -0.015"/><geometry><box size="0.8 0.64 0.53"/></geometry></collision>
+    <collision name="shoulder"><origin xyz="0.225 0 -0.015"/><geometry><box size="0.65 0.64 0.53"/></geometry></collision>
     <visual name="column"><origin xyz="0 0 -0.39"/><geometry><cylinder radius="0.42" length="0.28"/></geometry></visual>
-    <visual name="shoulder"><origin xyz="0.15 0 -0.015"/><geometry><box size="0.8 0.64 0.53"/></geometry></visual>
+    <visual name="shoulder"><origin xyz="0.225 0 -0.015"/><geometry><box size="0.65 0.64 0.53"/></geometry></visual>
   </link>
   <joint name="joint_2" type="revolute">
     <parent link="link_1"/>
@@ -51,10 +51,11 @@
     <axis xyz="1 0 0"/>
     <limit lower="-5.235987755982989" upper="5.235987755982989" velocity="3.3161255787892263" effort="0"/>
   </joint>
-  <!-- forearm tube along axis 4, from 0.3 m past the elbow to 0.12 m before the wrist centre -->
+  <!-- forearm tube along axis 4, from 0.42 m past the elbow to 0.25 m before the wrist centre (clear of the
+       upper arm at axis 3 = 70 deg and of the flange at axis 5 = 130 deg) -->
   <link name="link_4">
-    <collision name="forearm"><origin xyz="0.66125 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.14" length="0.7225"/></geometry></collision>
-    <visual name="forearm"><origin xyz="0.66125 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.14" length="0.7225"/></geometry></visual>
+    <collision name="forearm"><origin xyz="0.65625 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.14" length="0.4725"/></geometry></collision>
+    <visual name="forearm"><origin xyz="0.65625 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.14" length="0.4725"/></geometry></visual>
   </link>
   <joint name="joint_5" type="revolute">
     <parent link="link_4"/>

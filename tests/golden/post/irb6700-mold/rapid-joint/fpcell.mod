@@ -1,7 +1,7 @@
 MODULE fpcell
   ! fpcell 0.1.0 fp-post: rapid program, joint targets
-  ! cell irb6700-mold sha256:be23ebadd8f1b0cbf0eff1a9d4863dbb05735e8d24a43ec1331b55ec29158f6d
-  ! trajectory sha256:0ba0b58261938e7b396a96cada46cd34d9bc8c2297297d1c1f459738da52f1ab
+  ! cell irb6700-mold sha256:c7e320526dbb45810b3fb2326e337319d938ed7e7a392e279bcdc0ec758cba98
+  ! trajectory sha256:8515e898220b1594c09d237d77e3157bff1841746b60d25f5c975b6422260d73
   ! config sha256:c97ffa3cb85654a3552fa575eb223fcc450b121264c0ed5747d665a81fbedcec
   ! courses (2): synthetic/000 synthetic/001
   PERS tooldata tHead:=[TRUE,[[0.000,0.000,400.000],[1.0000000,0.0000000,0.0000000,0.0000000]],[50.000,[0.000,0.000,200.000],[1,0,0,0],0,0,0]];
