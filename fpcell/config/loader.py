@@ -8,7 +8,6 @@ exist in the defaults, with a value of the same type; a mistake is reported as
 Numbers are read as YAML 1.2 reads them (`Loader`: ``1e3`` is 1000, not a string).
 """
 
-import difflib
 import re
 from pathlib import Path
 from typing import Any
@@ -17,6 +16,7 @@ import yaml
 
 from fpcell.config.sources import Sources
 from fpcell.core.errors import ConfigError, FpcellError, UsageError
+from fpcell.core.fields import did_you_mean
 
 DEFAULTS_PATH = Path(__file__).with_name("default.yaml")
 DEFAULTS_NAME = "configs/default.yaml"  # how messages name the shipped defaults
@@ -112,12 +112,6 @@ def _merge(base: Any, given: Any, where: str, layer: str, error: type[FpcellErro
     ):
         raise error(f"{layer}: {where}: expected {_type_name(base)} (e.g. {yaml_line(base)}), got {given!r}")
     return float(given) if isinstance(base, float) and not isinstance(given, bool) else given
-
-
-def did_you_mean(name: Any, known) -> str:
-    """``; did you mean 'path'?`` for the known name closest to a misspelt one, else ''."""
-    close = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
-    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 def _check_sections(data: dict, defaults: dict, layer: str, error: type[FpcellError]) -> None:

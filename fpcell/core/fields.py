@@ -6,6 +6,7 @@ source is one file, or for a merged config section a ``SourceMap`` naming the la
 (``--set plan.algorithm=fast: plan.algorithm: …``).
 """
 
+import difflib
 import math
 from typing import Any, Protocol
 
@@ -15,6 +16,9 @@ from fpcell.core.errors import ConfigError, UsageError
 from fpcell.core import se3
 
 _MISSING = object()
+# A missing key this close (difflib ratio) to a key not read yet was misspelt (robot: robtot 0.91), while
+# a key a later read wants is not taken for it (lower_deg: upper_deg 0.67).
+TYPO_CUTOFF = 0.8
 
 
 class SourceMap(Protocol):
@@ -29,7 +33,8 @@ def source_of(source: str | SourceMap, key: str) -> str:
 
 
 class Fields:
-    """A mapping being read; ``done()`` fails on keys that nobody asked for."""
+    """A mapping being read; ``done()`` fails on keys that nobody asked for, and a key misspelt
+    (a required key missing, or a key nobody asked for) is named with the closest asked-for key."""
 
     def __init__(self, data: Any, source: str | SourceMap, where: str = ""):
         self.source, self.where = source, where
@@ -37,6 +42,7 @@ class Fields:
             self.fail(f"expected a mapping, got {describe(data)}")
         self.data = data
         self.used: set[str] = {"assumption"}
+        self.known: set[str] = set()  # every key asked for, present or not (``raw``, ``has``)
 
     def path(self, key: str = "") -> str:
         return ".".join(p for p in (self.where, key) if p)
@@ -49,12 +55,18 @@ class Fields:
         raise error(f"{source}{sep}{where}: {message}" if where else f"{source}: {message}")
 
     def has(self, key: str) -> bool:
+        self.known.add(key)
         return key in self.data
 
     def raw(self, key: str, default: Any = _MISSING) -> Any:
         self.used.add(key)
+        self.known.add(key)
         if key not in self.data:
             if default is _MISSING:
+                unread = [str(k) for k in self.data if k not in self.used]
+                typo = difflib.get_close_matches(key, unread, n=1, cutoff=TYPO_CUTOFF)
+                if typo:
+                    self.fail(f"unknown key; did you mean '{key}'?", typo[0])
                 self.fail("missing (required)", key)
             return default
         return self.data[key]
@@ -132,7 +144,8 @@ class Fields:
     def done(self) -> None:
         unknown = sorted(set(self.data) - self.used)
         if unknown:
-            self.fail("unknown key (check the spelling against the documented keys)", unknown[0])
+            hint = did_you_mean(unknown[0], self.known) or " (check the spelling against the documented keys)"
+            self.fail(f"unknown key{hint}", unknown[0])
 
 
 def _holds(value: float, op: str, limit: float) -> bool:
@@ -152,6 +165,12 @@ def unit_of(key: str, sep: str = "") -> str:
         if unit:
             return sep + unit
     return ""
+
+
+def did_you_mean(name: Any, known) -> str:
+    """``; did you mean 'path'?`` for the known name closest to a misspelt one, else ''."""
+    close = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 def describe(value: Any) -> str:
