@@ -54,3 +54,40 @@ def test_missing_key_is_not_taken_for_a_later_one(tmp_path):
     """upper_deg, read after lower_deg, is not a misspelt lower_deg."""
     d = _cell_copy(tmp_path, "kr210-liner", lambda d: d["robot"]["joints"][0].pop("lower_deg"))
     assert _refused(d).endswith("robot.joints[0].lower_deg: missing (required)")
+
+
+# --- axes against their URDF joints ------------------------------------------------------------
+
+def _bounded(axis: dict) -> None:
+    axis.pop("endless")
+    axis.update(lower_deg=-180, upper_deg=180)
+
+
+def _endless(axis: dict) -> None:
+    del axis["lower_deg"], axis["upper_deg"]
+    axis["endless"] = True
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda d: _endless(d["positioner"]["axes"][0]),
+     "positioner.axes[0].endless: positioner.urdf joint 'axis_1' is revolute (-90..90 deg), an endless axis "
+     "needs a continuous joint; give lower_deg/upper_deg instead, or make the joint continuous in the URDF"),
+    (lambda d: _bounded(d["positioner"]["axes"][1]),
+     "positioner.axes[1].lower_deg: positioner.urdf joint 'axis_2' is continuous (no limits); set endless: true "
+     "without lower_deg/upper_deg, or make the joint revolute with these limits in the URDF"),
+    (lambda d: d["positioner"]["axes"][1].pop("endless"),
+     "positioner.axes[1].endless: positioner.urdf joint 'axis_2' is continuous"),
+    (lambda d: d["robot"]["joints"][2].update(velocity_deg_s=120),
+     "robot.joints[2].velocity_deg_s: 120 deg/s differs from the <limit velocity> of robot.urdf joint 'joint_3' "
+     "(110 deg/s); make them equal"),
+    (lambda d: d["positioner"]["axes"][0].update(upper_deg=60),
+     "positioner.axes[0]: limits -90..60 deg differ from positioner.urdf joint 'axis_1' (-90..90 deg)"),
+])
+def test_axis_disagreeing_with_its_urdf_joint(tmp_path, edit, message):
+    assert message in _refused(_cell_copy(tmp_path, "irb6700-mold", edit))
+
+
+def test_axis_speed_within_the_tolerance_loads(tmp_path):
+    """velocity_deg_s matches the URDF to 1e-6 relative (the URDF is in rad/s, cell.yaml in deg/s)."""
+    d = _cell_copy(tmp_path, "irb6700-mold", lambda d: d["robot"]["joints"][2].update(velocity_deg_s=110.00001))
+    assert load_cell(d).robot.limits.velocity[2] == pytest.approx(1.9198638, rel=1e-6)

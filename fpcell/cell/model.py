@@ -263,8 +263,14 @@ def load_cell(name_or_path: str | Path) -> Cell:
     return cell
 
 
+LIMIT_TOL = 1e-6  # rad: lower_deg/upper_deg against the URDF joint's <limit lower/upper>
+VELOCITY_TOL = 1e-6  # relative: velocity_deg_s against the URDF joint's <limit velocity>, where it is > 0
+
+
 def _read_mechanism(f: Fields, directory: Path, files: list[Path], joints_key: str):
-    """URDF chain + per-axis limits (checked against the URDF) + link shapes of a robot or positioner."""
+    """URDF chain + per-axis limits + link shapes of a robot or positioner. Each axis must agree
+    with its URDF joint: endless exactly for a continuous joint, else the same lower/upper limits
+    (LIMIT_TOL), and the same velocity where the URDF states one (VELOCITY_TOL; 0 means none)."""
     from fpcell.cell.urdf import chain_between, load_urdf
     from fpcell.kinematics.chain import Chain
 
@@ -282,23 +288,33 @@ def _read_mechanism(f: Fields, directory: Path, files: list[Path], joints_key: s
     lower, upper, vel, acc, jerk, endless = [], [], [], [], [], []
     for e in entries:
         j = by_name[e.string("joint")]
+        joint = f"{urdf_file.name} joint '{j.name}'"
         is_endless = e.boolean("endless", False)
         if is_endless:
-            lo, hi = -np.inf, np.inf
+            if j.type != "continuous":
+                e.fail(f"{joint} is {j.type} ({_deg_range(j)}), an endless axis needs a continuous joint; "
+                       "give lower_deg/upper_deg instead, or make the joint continuous in the URDF", "endless")
             if e.has("lower_deg") or e.has("upper_deg"):
                 e.fail("an endless axis has no lower_deg/upper_deg")
+            lo, hi = -np.inf, np.inf
+        elif j.type == "continuous":
+            e.fail(f"{joint} is continuous (no limits); set endless: true without lower_deg/upper_deg, or make "
+                   "the joint revolute with these limits in the URDF", "lower_deg" if e.has("lower_deg") else "endless")
         else:
             lo, hi = np.radians(e.number("lower_deg")), np.radians(e.number("upper_deg"))
             if not lo < hi:
                 e.fail(f"expected lower_deg < upper_deg, got {np.degrees(lo):g} and {np.degrees(hi):g}")
-            if j.type == "continuous" or j.lower is None or j.upper is None or \
-                    abs(j.lower - lo) > 1e-6 or abs(j.upper - hi) > 1e-6:
-                e.fail(f"limits {np.degrees(lo):g}..{np.degrees(hi):g} deg differ from {urdf_file.name} "
-                       f"joint '{j.name}' ({_deg_range(j)}); make them equal")
+            if j.lower is None or j.upper is None or abs(j.lower - lo) > LIMIT_TOL or abs(j.upper - hi) > LIMIT_TOL:
+                e.fail(f"limits {np.degrees(lo):g}..{np.degrees(hi):g} deg differ from {joint} ({_deg_range(j)}); "
+                       "make them equal")
         lower.append(lo)
         upper.append(hi)
         endless.append(is_endless)
-        vel.append(np.radians(e.number("velocity_deg_s", positive=True)))
+        v = np.radians(e.number("velocity_deg_s", positive=True))
+        if j.velocity and abs(v - j.velocity) > VELOCITY_TOL * j.velocity:
+            e.fail(f"{np.degrees(v):g} deg/s differs from the <limit velocity> of {joint} "
+                   f"({np.degrees(j.velocity):g} deg/s); make them equal", "velocity_deg_s")
+        vel.append(v)
         acc.append(np.radians(e.number("acceleration_deg_s2", positive=True)))
         jerk.append(np.radians(e.number("jerk_deg_s3", positive=True)))
         e.done()
