@@ -7,10 +7,15 @@ import shutil
 from pathlib import Path
 
 import pytest
+import trimesh
 import yaml
+from click.testing import CliRunner
 
 from fpcell.cell.model import CELLS_DIR, load_cell
+from fpcell.cli.path import main as fp_path
 from fpcell.core.errors import ConfigError
+
+HOOP = "path.plies=[{name: h, method: hoop, angle_deg: 90}]"
 
 
 def _cell_copy(tmp_path: Path, name: str, edit) -> Path:
@@ -21,6 +26,14 @@ def _cell_copy(tmp_path: Path, name: str, edit) -> Path:
     edit(data)
     (d / "cell.yaml").write_text(yaml.safe_dump(data))
     return d
+
+
+def _one_line(r, code: int) -> str:
+    """The one stderr line of a refusal with exit ``code``."""
+    assert r.exit_code == code, r.output
+    line = r.output.strip()
+    assert "Traceback" not in r.output and "\n" not in line and line.count(": error: ") == 1, r.output
+    return line
 
 
 def _refused(d: Path) -> str:
@@ -91,3 +104,25 @@ def test_axis_speed_within_the_tolerance_loads(tmp_path):
     """velocity_deg_s matches the URDF to 1e-6 relative (the URDF is in rad/s, cell.yaml in deg/s)."""
     d = _cell_copy(tmp_path, "irb6700-mold", lambda d: d["robot"]["joints"][2].update(velocity_deg_s=110.00001))
     assert load_cell(d).robot.limits.velocity[2] == pytest.approx(1.9198638, rel=1e-6)
+
+
+# --- a hoop ply needs a cylindrical section ----------------------------------------------------
+
+@pytest.mark.parametrize("part", ["cone", "sphere"])
+def test_hoop_on_a_surface_of_revolution_without_a_cylinder(tmp_path, part):
+    """A cone (once: "start_m and end_m are equal") and a sphere (once: a third of a turn written)."""
+    mesh = trimesh.creation.cone(0.3, 0.6, sections=64) if part == "cone" else \
+        trimesh.creation.uv_sphere(0.3, count=[64, 64])
+    mesh.export(tmp_path / "part.stl")
+    r = CliRunner().invoke(fp_path, [str(tmp_path / "part.stl"), "-o", str(tmp_path / "p.npz"), "--set", HOOP])
+    assert "path.plies[h]: a hoop ply needs a cylindrical section at least one course width (50.8 mm) long, and " \
+           "the part has none" in _one_line(r, 3)
+    assert "lay this ply with another method" in r.output and not (tmp_path / "p.npz").exists()
+
+
+def test_hoop_on_a_part_that_is_no_surface_of_revolution(tmp_path):
+    r = CliRunner().invoke(fp_path, ["--cell", "irb6700-mold", "-o", str(tmp_path / "p.npz"), "--set", HOOP])
+    line = _one_line(r, 3)
+    assert "path.plies[h]: the part is not a surface of revolution about the axis" in line, line
+    assert line.endswith("give the part's axis as axis: {origin_m, direction}, or lay this ply with another method")
+    assert not (tmp_path / "p.npz").exists()

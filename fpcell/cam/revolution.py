@@ -84,7 +84,7 @@ def revolution(surface: Surface, ply: PlyConfig) -> Revolution:
         raise ConfigError(f"path.plies[{ply.name}]: the part is not a surface of revolution about the axis "
                           f"through {np.round(origin, 4).tolist()} m along {np.round(direction, 4).tolist()} "
                           f"(turned about it, the surface moves by {error * 1e3:.1f} mm, more than "
-                          f"{REVOLUTION_TOLERANCE * r_max * 1e3:.1f} mm); {fix}")
+                          f"{REVOLUTION_TOLERANCE * r_max * 1e3:.1f} mm); {fix}, or lay this ply with another method")
     profile, (z0, z1), radius = _profile(z, r, float(mesh.edges_unique_length.mean()))
     return Revolution(origin, direction, _phase_reference(ply, direction), profile, radius, (z0, z1))
 
@@ -121,6 +121,11 @@ def hoop_courses(surface: Surface, ply: PlyConfig, width: float) -> list[Surface
     ``ply.angle``) from axial position ``ply.start`` to ``ply.end`` (default: the cylinder ends)."""
     rev = revolution(surface, ply)
     z0, z1 = rev.cylinder
+    if z1 - z0 < width:
+        raise ConfigError(f"path.plies[{ply.name}]: a hoop ply needs a cylindrical section at least one course "
+                          f"width ({width * 1e3:.4g} mm) long, and the part has none (its largest radius, "
+                          f"{rev.radius * 1e3:.4g} mm, holds over {(z1 - z0) * 1e3:.1f} mm along the axis); lay "
+                          "this ply with another method")
     start = z0 if ply.start is None else float(ply.start)
     end = z1 if ply.end is None else float(ply.end)
     slack = CYLINDER_TOLERANCE * rev.radius
