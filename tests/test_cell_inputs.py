@@ -126,3 +126,78 @@ def test_hoop_on_a_part_that_is_no_surface_of_revolution(tmp_path):
     assert "path.plies[h]: the part is not a surface of revolution about the axis" in line, line
     assert line.endswith("give the part's axis as axis: {origin_m, direction}, or lay this ply with another method")
     assert not (tmp_path / "p.npz").exists()
+
+
+# --- a user cell is recorded by its resolved directory -----------------------------------------
+
+def _run(cmd, *args) -> str:
+    r = CliRunner().invoke(cmd, [str(a) for a in args])
+    assert r.exit_code == 0, r.output
+    return r.output
+
+
+def _recorded_cell(artefact: Path) -> str:
+    from fpcell.io.info import artefact_info
+    return artefact_info(str(artefact))["summary"]["cell"]
+
+
+def test_user_cell_artefacts_work_from_any_directory(tmp_path, monkeypatch):
+    """fp-path/fp-graph with --cell cells/H1 in one folder, fp-plan and fp-smooth from another; the
+    digest still refuses a changed cell, a moved cell is named with the fix, and --cell overrides."""
+    from fpcell.cli.graph import main as fp_graph
+    from fpcell.cli.plan import main as fp_plan
+    from fpcell.cli.smooth import main as fp_smooth
+
+    work, other = tmp_path / "work", tmp_path / "other"
+    shutil.copytree(CELLS_DIR / "planar-2r", work / "cells" / "H1")
+    other.mkdir()
+    monkeypatch.chdir(work)
+    _run(fp_path, "--cell", "cells/H1", "-o", "path.npz")
+    _run(fp_graph, "path.npz", "--cell", "cells/H1", "-o", "graph.npz", "--set", "graph.positioner=[{step_deg: 2}]")
+    cell_dir = (work / "cells" / "H1").resolve()
+    assert _recorded_cell(work / "graph.npz") == str(cell_dir)
+
+    monkeypatch.chdir(other)
+    graph, plan = work / "graph.npz", other / "plan.mcap"
+    fast = ("--set", "plan.algorithm=velocity", "--set", "plan.refine=[]")
+    _run(fp_plan, graph, "-o", plan, *fast)
+    _run(fp_smooth, plan, "-o", other / "traj.mcap", "--allow-violations")  # a quick plan: only what is recorded counts
+    assert _recorded_cell(plan) == _recorded_cell(other / "traj.mcap") == str(cell_dir)
+
+    moved = tmp_path / "moved" / "H1"
+    shutil.move(cell_dir, moved)
+    r = CliRunner().invoke(fp_plan, [str(graph), "-o", str(plan), *fast])
+    assert _one_line(r, 4).endswith(
+        f"graph.npz: summary.cell: the artefact was made for the cell in {cell_dir}, which holds no cell.yaml now; "
+        "pass --cell DIR to give the cell's directory now")
+    _run(fp_plan, graph, "-o", plan, "--cell", moved, *fast)
+    assert _recorded_cell(plan) == str(moved)  # later stages find it there
+
+    with open(moved / "robot.urdf", "a") as f:
+        f.write("<!-- edited -->\n")
+    r = CliRunner().invoke(fp_smooth, [str(plan), "-o", str(other / "traj.mcap")])
+    assert f"plan.mcap: inputs.cell: the cell {moved} changed since this artefact was made" in _one_line(r, 4)
+    r = CliRunner().invoke(fp_plan, [str(graph), "-o", str(plan), "--cell", moved, *fast])
+    assert "graph.npz: inputs.cell: the cell" in _one_line(r, 4)
+
+
+def test_reference_cell_is_recorded_by_its_name(tmp_path, monkeypatch):
+    """Also when given by a path (cells/ in the checkout links to the reference cells)."""
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])
+    assert load_cell("cells/planar-2r").reference == "planar-2r"
+    assert load_cell(CELLS_DIR / "planar-2r").reference == load_cell("planar-2r").reference == "planar-2r"
+
+
+def test_fp_post_takes_a_moved_cell_with_cell(tmp_path):
+    from post_cases import run_post, write_input
+
+    made = tmp_path / "K"
+    shutil.copytree(CELLS_DIR / "kr210-liner", made)
+    traj = write_input(str(made), tmp_path / "traj.mcap")
+    moved = tmp_path / "moved"
+    shutil.move(made, moved)
+    r = run_post(traj, tmp_path / "out", "krl", "joint")
+    assert f"the artefact was made for the cell in {made}, which holds no cell.yaml now; pass --cell DIR" \
+        in _one_line(r, 4)
+    r = run_post(traj, tmp_path / "out", "krl", "joint", "--cell", moved)
+    assert r.exit_code == 0, r.output

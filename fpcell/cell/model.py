@@ -144,11 +144,11 @@ class Cell:
 
     @property
     def reference(self) -> str:
-        """How artefacts name this cell: a reference cell's name, else its directory path (also for
-        a cell found in ``$FPCELL_CELLS``, so later stages find it without that variable)."""
-        if self.directory.resolve().parent == CELLS_DIR:
-            return self.directory.name
-        return str(self.directory)
+        """How artefacts name this cell: a reference cell's name (the same on every machine), else
+        its absolute resolved directory (also for a cell found in ``$FPCELL_CELLS``), so later
+        stages find it from any working directory and without that variable."""
+        directory = self.directory.resolve()
+        return directory.name if directory.parent == CELLS_DIR else str(directory)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -156,20 +156,29 @@ class Cell:
         return self.robot.limits.names + self.positioner.limits.names
 
 
-def artefact_cell(input_file: str, envelope, rerun: str) -> "Cell":
-    """The cell an artefact was made for (``envelope.summary["cell"]``, a cell name or directory).
-    ArtefactError naming the file and the field if the artefact names no cell, a cell that is not
-    found, or a cell whose files changed since (``inputs.cell`` digest differs), telling which
-    stages to re-run."""
+def artefact_cell(input_file: str, envelope, rerun: str, override: str | None = None) -> "Cell":
+    """The cell an artefact was made for: the one ``envelope.summary["cell"]`` names (`Cell.reference`),
+    or ``override`` (``--cell``: a cell directory or name, e.g. the recorded cell moved). ArtefactError
+    naming the file and the field if the artefact names no cell, names a cell that is not found
+    (pass --cell), or a cell whose files differ from the artefact's (``inputs.cell`` digest), telling
+    which stages to re-run."""
     name = envelope.summary.get("cell")
     if not isinstance(name, str) or not name:
         problem = "missing" if name is None else f"{name!r} is not a cell name"
         raise ArtefactError(f"{input_file}: summary.cell: {problem}; re-run {rerun}")
-    try:
-        directory = resolve_cell_dir(name)
-    except ConfigError as e:
-        raise ArtefactError(f"{input_file}: summary.cell: the artefact was made for the cell {name!r}, which is "
-                            f"not found ({e})") from None
+    if override is not None:
+        directory = override
+    elif Path(name).is_absolute():
+        directory = Path(name)
+        if not (directory / "cell.yaml").is_file():
+            raise ArtefactError(f"{input_file}: summary.cell: the artefact was made for the cell in {name}, which "
+                                "holds no cell.yaml now; pass --cell DIR to give the cell's directory now")
+    else:
+        try:
+            directory = resolve_cell_dir(name)
+        except ConfigError as e:
+            raise ArtefactError(f"{input_file}: summary.cell: the artefact was made for the cell {name!r}, which is "
+                                f"not found ({e}); pass --cell DIR to give the cell's directory") from None
     cell = load_cell(directory)
     if cell.digest != envelope.inputs.get("cell"):
         raise ArtefactError(f"{input_file}: inputs.cell: the cell {cell.reference} changed since this artefact was "

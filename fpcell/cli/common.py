@@ -57,6 +57,14 @@ def _optional(param: click.Parameter) -> click.Parameter:
     return param
 
 
+def cell_option(what: str) -> Callable:
+    """``--cell CELL`` on a stage that reads its cell from its input ``what``: a cell to open instead
+    of the one ``what`` records (moved or copied); its files must still be those ``what`` was made for."""
+    return click.option("--cell", "cell_name", default=None, metavar="CELL",
+                        help=f"Cell directory or name to use instead of the one {what} records (e.g. the cell "
+                             f"moved); its files must be those {what} was made for.")
+
+
 def config_options(f: Callable) -> Callable:
     """``--config FILE``, ``--set SECTION.KEY=VALUE`` and ``--dump-config``; the layers are
     defaults < the cell's process.yaml < --config < --set, key by key."""

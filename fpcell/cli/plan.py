@@ -2,8 +2,8 @@
 
 import click
 
-from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, jobs_option,
-                               output_option, progress, reports_errors, version_option)
+from fpcell.cli.common import (StageCommand, cell_option, common_options, config_options, echo_config, echo_json,
+                               jobs_option, output_option, progress, reports_errors, version_option)
 from fpcell.core.errors import InfeasibleError, UsageError
 
 
@@ -14,11 +14,12 @@ from fpcell.core.errors import InfeasibleError, UsageError
               help="Joint positions and velocities against time with their limits, and the chosen path "
                    "over the status map.")
 @jobs_option("planning the courses")
+@cell_option("GRAPH.npz")
 @config_options
 @common_options
 @version_option("fp-plan")
 @reports_errors("fp-plan")
-def main(graph_file, output, plot_file, jobs, config_file, overrides, dump_config, as_json, verbose, quiet):
+def main(graph_file, output, plot_file, jobs, cell_name, config_file, overrides, dump_config, as_json, verbose, quiet):
     """Plan every course of GRAPH.npz (stage I on its grid, stage II bands, lazy collision
     loop) and write the trajectory to OUTPUT (plan.mcap)."""
     from fpcell.config import stage_section
@@ -29,7 +30,7 @@ def main(graph_file, output, plot_file, jobs, config_file, overrides, dump_confi
     if output == "-" and as_json:
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
     graph, graph_digest = read_graph_digested(graph_file)
-    cell = graph_cell(graph, graph_file)
+    cell = graph_cell(graph, graph_file, cell_name)
     if dump_config:
         return echo_config(("plan", "transit"), config_file, cell, overrides)
     section, sources = stage_section("plan", config_file, cell, overrides)

@@ -2,8 +2,8 @@
 
 import click
 
-from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, reports_errors,
-                               version_option)
+from fpcell.cli.common import (StageCommand, cell_option, common_options, config_options, echo_config, echo_json,
+                               reports_errors, version_option)
 
 
 @click.command(cls=StageCommand, context_settings={"help_option_names": ["-h", "--help"]})
@@ -15,11 +15,13 @@ from fpcell.cli.common import (StageCommand, common_options, config_options, ech
               help="Write into a folder without an fp-post manifest, over files fp-post did not write.")
 @click.option("--mode", type=click.Choice(["joint", "cartesian"]), default=None,
               help="Joint targets (default, post.mode) or Cartesian targets on the positioner.")
+@cell_option("TRAJ.mcap")
 @config_options
 @common_options
 @version_option("fp-post")
 @reports_errors("fp-post")
-def main(traj_file, dialect, outdir, mode, force, config_file, overrides, dump_config, as_json, verbose, quiet):
+def main(traj_file, dialect, outdir, mode, force, cell_name, config_file, overrides, dump_config, as_json, verbose,
+         quiet):
     """Write the program for TRAJ.mcap (fp-smooth's output) into OUTDIR, read it back and check
     it against the trajectory (joints, limits, velocities, times, configurations, signals).
     OUTDIR switches to the new program in one rename; files fp-post did not write stay."""
@@ -27,8 +29,9 @@ def main(traj_file, dialect, outdir, mode, force, config_file, overrides, dump_c
     from fpcell.post.pipeline import post, read_input
 
     if dump_config:
-        return echo_config(("post",), config_file, read_input(traj_file)[2], overrides)
-    report = post(traj_file, Dialect(dialect), outdir, Mode(mode) if mode else None, config_file, overrides, force)
+        return echo_config(("post",), config_file, read_input(traj_file, cell_name)[2], overrides)
+    report = post(traj_file, Dialect(dialect), outdir, Mode(mode) if mode else None, config_file, overrides, force,
+                  cell_name)
     if as_json:
         echo_json(report)
     elif not quiet:

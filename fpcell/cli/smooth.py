@@ -2,8 +2,8 @@
 
 import click
 
-from fpcell.cli.common import (StageCommand, common_options, config_options, echo_config, echo_json, jobs_option,
-                               output_option, progress, reports_errors, version_option, warn)
+from fpcell.cli.common import (StageCommand, cell_option, common_options, config_options, echo_config, echo_json,
+                               jobs_option, output_option, progress, reports_errors, version_option, warn)
 from fpcell.core.errors import InfeasibleError, UsageError
 
 
@@ -15,12 +15,13 @@ from fpcell.core.errors import InfeasibleError, UsageError
 @click.option("--allow-violations", is_flag=True,
               help="Write the trajectory even if the dense verification finds violations (exit 0).")
 @jobs_option("handling the courses and transits")
+@cell_option("PLAN.mcap")
 @config_options
 @common_options
 @version_option("fp-smooth")
 @reports_errors("fp-smooth")
-def main(plan_file, output, plot_file, allow_violations, jobs, config_file, overrides, dump_config, as_json, verbose,
-         quiet):
+def main(plan_file, output, plot_file, allow_violations, jobs, cell_name, config_file, overrides, dump_config, as_json,
+         verbose, quiet):
     """Smooth the positioner profile of every course of PLAN.mcap, retime it (seed 001 time-jerk
     optimal cubic splines), verify it on dense samples and write the trajectory to OUTPUT (traj.mcap)."""
     from fpcell.config import stage_section
@@ -29,7 +30,7 @@ def main(plan_file, output, plot_file, allow_violations, jobs, config_file, over
 
     if output == "-" and as_json:
         raise UsageError("-o - writes the artefact to stdout; drop --json or give an output file")
-    plan, plan_digest, cell = read_plan(plan_file)
+    plan, plan_digest, cell = read_plan(plan_file, cell_name)
     if dump_config:
         return echo_config(("smooth",), config_file, cell, overrides)
     section, sources = stage_section("smooth", config_file, cell, overrides)

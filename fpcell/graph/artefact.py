@@ -131,11 +131,12 @@ def _course(m: Members, prefix: str, arrays: dict, cid: str, backwards: bool, si
     return CourseGraph(cid, path_index, arrays[prefix + "frames"], q_R, status, turns, pair, counts, backwards)
 
 
-def graph_cell(art: GraphArtefact, path) -> Cell:
-    """The cell the graph was made for (`artefact_cell`), its joints and IK branches checked
-    against the graph's nodes and its recorded graph config against the cell (ArtefactError)."""
+def graph_cell(art: GraphArtefact, path, override: str | None = None) -> Cell:
+    """The cell the graph was made for (`artefact_cell`, ``override`` = ``--cell``), its joints and
+    IK branches checked against the graph's nodes and its recorded graph config against the cell
+    (ArtefactError)."""
     name = display_name(path)
-    cell = artefact_cell(name, art.envelope, "fp-graph")
+    cell = artefact_cell(name, art.envelope, "fp-graph", override)
     m = Members(name, "fp-graph")
     _, _, B, J = art.courses[0].q_R.shape
     if (B, J) != (cell.robot.branches, len(cell.robot.limits.names)):

@@ -84,13 +84,13 @@ class PieceResult:
     certificate: Certificate
 
 
-def read_plan(path) -> tuple[TrajectoryArtefact, str, Cell]:
-    """A plan artefact ("-" = stdin), the digest of its bytes and the cell it was made for, its
-    members checked against that cell (`check_trajectory`) and its recorded plan and graph
+def read_plan(path, override: str | None = None) -> tuple[TrajectoryArtefact, str, Cell]:
+    """A plan artefact ("-" = stdin), the digest of its bytes and the cell it was made for
+    (`artefact_cell`, ``override`` = ``--cell``), its members checked against that cell (`check_trajectory`) and its recorded plan and graph
     configs readable; ArtefactError (exit 4) naming the file and the member otherwise."""
     name = display_name(path)
     plan, digest = read_trajectory_digested(path, PLAN_KIND, PLAN_MAJOR)
-    cell = artefact_cell(name, plan.envelope, "fp-graph and fp-plan")
+    cell = artefact_cell(name, plan.envelope, "fp-graph and fp-plan", override)
     check_trajectory(plan, name, cell, "fp-plan", "graph", PLAN_FIELDS, starts_on_course=True)
     m = Members(name, "fp-plan")
     for key, parse in (("plan", lambda s: plan_config(s, "config.plan")),
@@ -288,7 +288,7 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     art = _artefact(cell, plan, results, timeline)
     courses = [r for r in results if r.piece.course >= 0]
     transits = [r for r in results if r.piece.course < 0]
-    summary = {"cell": plan.envelope.summary["cell"], "courses": [_course_summary(r) for r in courses],
+    summary = {"cell": cell.reference, "courses": [_course_summary(r) for r in courses],
                "transits": [_transit_summary(r) for r in transits],
                "timeline": _timeline_summary(check),
                "certificate": combined([r.certificate for r in results], _gaps(timeline),

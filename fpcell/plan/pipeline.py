@@ -373,7 +373,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
             "bottleneck_share": {n: round(float(v), 4) for n, v in zip(names, share) if v > 0},
         })
     wall = time.perf_counter() - t0
-    summary = {"cell": graph.envelope.summary["cell"], "algorithm": cfg.algorithm.value, "courses": course_summaries,
+    summary = {"cell": cell.reference, "algorithm": cfg.algorithm.value, "courses": course_summaries,
                "planned": len(motions), "unplanned": len(reports),
                "total_time_s": round(float(sum(m.t[-1] for _, _, m in motions)), 6), **ply}
     inputs = {"graph": graph_digest, "cell": cell.digest,

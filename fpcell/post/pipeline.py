@@ -30,12 +30,12 @@ from fpcell.post.text import external_slots
 from fpcell.post.verify import GateResult, verify
 from fpcell.config import stage_section
 
-def read_input(path: str) -> tuple[TrajectoryArtefact, str, Cell]:
-    """The traj artefact, the digest of its bytes and its cell (checked against the recorded digest),
-    its members checked against that cell (`check_trajectory`); ArtefactError naming the member."""
+def read_input(path: str, override: str | None = None) -> tuple[TrajectoryArtefact, str, Cell]:
+    """The traj artefact, the digest of its bytes and its cell (`artefact_cell`, ``override`` =
+    ``--cell``; checked against the recorded digest), its members checked against that cell (`check_trajectory`); ArtefactError naming the member."""
     name = display_name(path)
     art, digest = read_trajectory_digested(path, "traj", 1)
-    cell = artefact_cell(name, art.envelope, "the pipeline from fp-graph")
+    cell = artefact_cell(name, art.envelope, "the pipeline from fp-graph", override)
     c = art.course
     gap = np.flatnonzero((c[:-1] >= 0) & (c[1:] >= 0) & (c[:-1] != c[1:]))
     if gap.size:
@@ -97,18 +97,20 @@ def header(cell: Cell, dialect: Dialect, mode: Mode, traj_digest: str, config_di
 
 
 def post(traj_path: str, dialect: Dialect, outdir: str, mode: Mode | None = None,
-         config_file: str | None = None, overrides: tuple[str, ...] = (), force: bool = False) -> dict:
+         config_file: str | None = None, overrides: tuple[str, ...] = (), force: bool = False,
+         cell_name: str | None = None) -> dict:
     """Write the program and its manifest into ``outdir`` (created if missing) and return the report.
 
     Nothing changes in ``outdir`` unless every gate check passed: the files are written into a
     new folder beside it, read back from there and checked, and the new folder then takes
     ``outdir``'s place in one rename, with every entry of ``outdir`` that is not the program it
-    replaces (fpcell.post.outdir). ``force`` writes into a folder fp-post does not own.
+    replaces (fpcell.post.outdir). ``force`` writes into a folder fp-post does not own; ``cell_name``
+    is ``--cell`` (`read_input`).
     """
     if outdir == "-":
         raise UsageError("-o -: a program is a folder of files, not a stream; give a directory")
     t0 = time.perf_counter()
-    art, traj_digest, cell = read_input(traj_path)
+    art, traj_digest, cell = read_input(traj_path, cell_name)
     refuse_recorded_violations(art, display_name(traj_path))
     section, sources = stage_section("post", config_file, cell, overrides)
     cfg = post_config(section, sources)
