@@ -92,7 +92,7 @@ def _self_collision(cell: Cell) -> CheckResult:
     far_poses, total = 0, 0
     for mech, other in ((cell.robot, cell.positioner), (cell.positioner, cell.robot)):
         poses, where = _envelope_poses(mech.limits, mech.chain.joint_types)
-        fixed = np.tile(_zero_pose(other.limits), (len(poses), 1))
+        fixed = np.tile(other.limits.zero_pose(), (len(poses), 1))
         q_R, q_P = (poses, fixed) if mech is cell.robot else (fixed, poses)
         total += len(poses)
         open_ = (apart == 1) | (apart == 2)
@@ -116,16 +116,12 @@ def _self_collision(cell: Cell) -> CheckResult:
                        "the joint range); links one or two joints apart must be free wherever the joints may go")
 
 
-def _zero_pose(limits: AxisLimits) -> np.ndarray:
-    return np.clip(0.0, limits.lower, limits.upper)
-
-
 def _envelope_poses(limits: AxisLimits, joint_types):
     """Poses (N, J) of one mechanism — sweeps, corners, random — and a function that describes
     pose k for a message (a sweep by its one joint, any other by all joints)."""
     lo = np.where(np.isfinite(limits.lower), limits.lower, -np.pi)
     hi = np.where(np.isfinite(limits.upper), limits.upper, np.pi)
-    zero = _zero_pose(limits)
+    zero = limits.zero_pose()
     prismatic = np.array([t == "prismatic" for t in joint_types])
     step = np.where(prismatic, 0.01, np.radians(SWEEP_STEP_DEG))
     sweeps, swept = [], []

@@ -308,7 +308,7 @@ class CollisionWorld:
                     candidates.append((GROUPS.index(group), a, b))
                     if A.mechanism == B.mechanism and abs(A.frame - B.frame) == 1:
                         adjacent.append((a, b))
-        R, t = self._poses(self._home(self.cell.robot.limits)[None], self._home(self.cell.positioner.limits)[None])
+        R, t = self._poses(self.cell.robot.limits.zero_pose()[None], self.cell.positioner.limits.zero_pose()[None])
         for a, b in static:
             if self._touch(R[0], t[0], a, b, 0.0):
                 raise ConfigError(
@@ -337,8 +337,8 @@ class CollisionWorld:
         """Adjacent pairs within CONTACT_TOL at the zero pose and at every seeded random pose."""
         rng = np.random.default_rng(0)
         lim_R, lim_P = self.cell.robot.limits, self.cell.positioner.limits
-        q_R = np.vstack([self._home(lim_R), lim_R.sample(rng, ALLOW_LIST_POSES)])
-        q_P = np.vstack([self._home(lim_P), lim_P.sample(rng, ALLOW_LIST_POSES)])
+        q_R = np.vstack([lim_R.zero_pose(), lim_R.sample(rng, ALLOW_LIST_POSES)])
+        q_P = np.vstack([lim_P.zero_pose(), lim_P.sample(rng, ALLOW_LIST_POSES)])
         R, t = self._poses(q_R, q_P)
         return {(a, b) for a, b in adjacent
                 if all(self._touch(R[k], t[k], a, b, CONTACT_TOL) for k in range(len(q_R)))}
@@ -367,11 +367,6 @@ class CollisionWorld:
             gap = np.maximum(np.abs(self._R_cb[b].T @ (ca - cb)) - self._half[b], 0.0)
             return bool(np.linalg.norm(gap) <= ra + EPS)
         return bool(np.linalg.norm(ca - cb) <= ra + rb + EPS)
-
-    @staticmethod
-    def _home(limits) -> np.ndarray:
-        """The zero pose clipped into the limits (J,)."""
-        return np.clip(0.0, limits.lower, limits.upper)
 
     def _touch(self, R, t, a: int, b: int, tol: float) -> bool:
         """fcl: bodies a and b at poses R (S, 3, 3), t (S, 3) overlap or are closer than tol."""

@@ -36,6 +36,10 @@ class AxisLimits:
     jerk: np.ndarray
     endless: np.ndarray
 
+    def zero_pose(self) -> np.ndarray:
+        """The zero pose clipped into the limits (J,) rad."""
+        return np.clip(0.0, self.lower, self.upper)
+
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """n uniform joint vectors (n, J) inside the limits (endless axes over one turn)."""
         lo = np.where(np.isfinite(self.lower), self.lower, -np.pi)
