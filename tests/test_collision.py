@@ -9,7 +9,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from fpcell.cam.mesh import load_part_mesh
-from fpcell.cell.collision import CollisionWorld, _SurfaceDistance
+from fpcell.cell.collision import CHUNK, CollisionWorld, _SurfaceDistance
 from fpcell.cell.model import load_cell
 from fpcell.cell.shapes import Shape
 from fpcell.core import se3
@@ -112,6 +112,8 @@ def test_check_motion_equals_check_on_dense_motions(worlds, name):
     onsets = np.flatnonzero(np.diff(ref.collides.astype(int)))
     some = np.unique(np.concatenate([some, onsets, onsets + 1]))
     assert np.array_equal(res.pair[some], world.check_exact(q_R[some], q_P[some]).pair)
+    for n in (1, CHUNK + 1):  # a chunk of one sample has no step to bound
+        assert np.array_equal(world.check_motion(q_R[:n], q_P[:n]).pair, ref.pair[:n])
 
 
 @pytest.mark.parametrize("name", REFERENCE_CELLS)

@@ -394,7 +394,7 @@ class CollisionWorld:
         at most |Δx| + |Δtp| + ‖ΔRp‖₂·|x − tp|, with |x − tp| ≤ |t − tp| + radius. Steps add up."""
         a, b, p = self._pa[pairs], self._pb[pairs], self._part
         at_part = self._kind[pairs] == _AT_PART
-        dt, dR = np.diff(t, axis=0), np.diff(R, axis=0).reshape(len(t) - 1, -1, 9)
+        dt, dR = np.diff(t, axis=0), np.diff(R, axis=0).reshape(len(t) - 1, R.shape[1], 9)
         shift = np.sqrt(np.einsum("nsi,nsi->ns", dt, dt))
         spin = np.sqrt(np.einsum("nsi,nsi->ns", dR, dR) / 2)
         step = shift + self._radius * spin
