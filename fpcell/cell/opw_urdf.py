@@ -24,6 +24,7 @@ Lengths in m, angles in rad; arrays (3,) are vectors, (4, 4) transforms.
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -234,14 +235,15 @@ def _lowest_in_slab(a1: float, c1: float, u: float, c2: float, r0: float, theta2
     return float(low.min())
 
 
-def urdf_text(spec: OpwRobotSpec, robot_name: str) -> str:
+def urdf_text(spec: OpwRobotSpec) -> str:
     """The URDF (text) of ``spec``: base_link, link_1 … link_6 with one envelope each (collision and
     visual), revolute (or continuous) joints named as in the spec with their limits and velocities,
-    and tool0 on the flange face. Efforts are 0 (unused)."""
+    and tool0 on the flange face. Efforts are 0 (unused); the robot is named after the model."""
     p = spec.params
     xyz, axes, R_tool = joint_origins(p)
     D = zero_rotations(p)
     shapes = envelopes(spec)
+    robot_name = "".join(c if c.isalnum() else "_" for c in spec.model).strip("_").lower() or "robot"
     root = ET.Element("robot", name=robot_name)
     root.append(ET.Comment(_comment(
         f"{spec.model}: written by fp-cell new from OPW a1 {p.a1:g}, a2 {p.a2:g}, b {p.b:g}, c1 {p.c1:g}, "
@@ -271,6 +273,21 @@ def urdf_text(spec: OpwRobotSpec, robot_name: str) -> str:
     ET.SubElement(root, "link", name="tool0")
     ET.indent(root, "  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def fk_deviation(spec: OpwRobotSpec, urdf_file: Path, samples: int = 1000) -> tuple[float, float]:
+    """Largest flange difference (m, rad) between the URDF chain base_link → tool0 in ``urdf_file``
+    and the OPW model, on seeded random joint vectors inside the ranges (endless: one turn)."""
+    from fpcell.cell.urdf import chain_between, load_urdf
+    from fpcell.kinematics import opw
+    from fpcell.kinematics.chain import Chain
+
+    chain = Chain.from_urdf_joints(chain_between(load_urdf(urdf_file), "base_link", "tool0"))
+    lo = np.array([-math.pi if j.endless else j.lower for j in spec.joints])
+    hi = np.array([math.pi if j.endless else j.upper for j in spec.joints])
+    q = np.random.default_rng(0).uniform(lo, hi, (samples, 6))
+    dp, dr = se3.pose_error(chain.fk(q), opw.fk(spec.params, q))
+    return float(dp.max()), float(dr.max())
 
 
 def _geometry(el: ET.Element, s: Envelope, T: np.ndarray) -> None:

@@ -27,7 +27,7 @@ def cell_files(spec: OpwRobotSpec, name: str, brand: str) -> dict[str, bytes]:
     content. The turntable stands at 0.55 × reach in front of the robot (+x)."""
     return {
         "cell.yaml": cell_yaml(spec, name, brand).encode(),
-        "robot.urdf": urdf_text(spec, _xml_name(spec.model)).encode(),
+        "robot.urdf": urdf_text(spec).encode(),
         "positioner.urdf": TURNTABLE_URDF.encode(),
         "part.stl": _plate_stl(),
     }
@@ -61,7 +61,7 @@ robot:
     c3_m: {p.c3!r}
     c4_m: {p.c4!r}
     offsets_deg: {_list(np.degrees(p.offsets))}
-    sign_corrections: {_list(p.signs)}
+    sign_corrections: [{", ".join(str(int(v)) for v in p.signs)}]
   joints:
 {joints}
 
@@ -127,10 +127,6 @@ def _list(values) -> str:
 
 def _quote(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
-def _xml_name(model: str) -> str:
-    return "".join(c if c.isalnum() else "_" for c in model).strip("_").lower() or "robot"
 
 
 def _plate_stl() -> bytes:
