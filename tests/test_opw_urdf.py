@@ -201,3 +201,25 @@ def test_cli_refuses_to_overwrite_and_names_a_bad_spec(tmp_path):
     bad.write_text("model: x\nkinematics: {type: opw, a1_m: 0.3}\njoints: []\n")
     r = run(str(tmp_path / "y"), "--robot", "opw", "--spec", str(bad))
     assert r.exit_code == 3 and f"{bad}:kinematics.a2_m: missing (required)" in r.output
+
+
+def test_the_two_sign_offset_sets_worked_example(tmp_path):
+    """docs/cell-format.md: the KR 210 at KUKA HOME, described with the KUKA zero (reference cell:
+    OPW signs/offsets, controller identity) and with the OPW zero (OPW identity, controller
+    sign/offset): the same flange pose (§3e) and the same controller values."""
+    home = np.radians([[0, -90, 90, 0, 0, 0]])
+    kuka = reference_spec("kr210-liner")
+    sign, offset = np.array([-1, 1, 1, -1, 1, -1]), np.radians([0, -90, 0, 0, 0, 0])
+    data = read_yaml(CELLS_DIR / "kr210-liner" / "cell.yaml")["robot"]
+    data["kinematics"].update(offsets_deg=[0] * 6, sign_corrections=[1] * 6)
+    for j, s, o in zip(data["joints"], sign, np.degrees(offset)):  # model range = sign·(controller − offset)
+        j["lower_deg"], j["upper_deg"] = sorted(s * (np.array([j["lower_deg"], j["upper_deg"]]) - o))
+    zero = read_robot_spec(Fields(data, "robot.yaml"))
+    q = sign * (home - offset)
+    assert np.allclose(np.degrees(q), [[0, 0, 90, 0, 0, 0]])
+    assert np.degrees(zero.joints[1].lower) == pytest.approx(-50) and np.degrees(zero.joints[1].upper) == 85
+    (tmp_path / "zero.urdf").write_text(urdf_text(zero))
+    T_zero = Chain.from_urdf_joints(chain_between(load_urdf(tmp_path / "zero.urdf"), "base_link", "tool0")).fk(q)
+    assert np.allclose(T_zero, opw.fk(kuka.params, home), atol=1e-12)
+    assert np.allclose(T_zero[0, :3, 3], [1.765, 0, 1.910])
+    assert np.allclose(sign * q + offset, home)
