@@ -103,6 +103,29 @@ def test_starter_cell_passes_every_check(tmp_path, cell):
     assert "no link meets its neighbours" in results["self-collision"].detail
 
 
+ABB = {"offsets_deg": [0, 0, -90, 0, 0, 0]}
+OTHER_ROBOTS = {  # §2b geometry, §4f ranges and speeds (accelerations not published: 1 × v per second)
+    "IRB 4600-60/2.05": ((0.175, -0.175, 0, 0.495, 0.9, 0.96, 0.135), (-180, -90, -180, -400, -125, -400),
+                         (180, 150, 75, 400, 120, 400), (175, 175, 175, 250, 250, 360)),
+    "IRB 7600-150/3.50": ((0.41, -0.165, 0, 0.78, 1.075, 2.012, 0.25), (-180, -60, -180, -300, -100, -360),
+                          (180, 85, 60, 300, 100, 360), (100, 60, 60, 100, 100, 190)),
+}
+
+
+@pytest.mark.parametrize("model", sorted(OTHER_ROBOTS))
+def test_other_published_robots_pass_the_self_collision_check(tmp_path, model):
+    """IRB 4600: axis 2 to +150° brings the upper arm down beside the pedestal (a narrower one is
+    taken); IRB 7600: a forearm almost twice the upper arm."""
+    geometry, lower, upper, velocity = OTHER_ROBOTS[model]
+    data = {"model": model, "kinematics": {"type": "opw", **ABB, **dict(zip(
+        ("a1_m", "a2_m", "b_m", "c1_m", "c2_m", "c3_m", "c4_m"), geometry))},
+        "joints": [{"lower_deg": lo, "upper_deg": hi, "velocity_deg_s": v, "acceleration_deg_s2": v}
+                   for lo, hi, v in zip(lower, upper, velocity)]}
+    cell = load_cell(write_cell(tmp_path / "other", read_robot_spec(Fields(data, "robot.yaml")), "abb"))
+    result = {r.name: r for r in check_cell(cell)}["self-collision"]
+    assert result.ok, result.detail
+
+
 def test_self_collision_check_sees_envelopes_without_clearance(tmp_path, monkeypatch):
     """The check above can fail: envelopes sized 5 cm into each other meet inside the ranges."""
     monkeypatch.setattr(opw_urdf, "CLEAR", -0.05)

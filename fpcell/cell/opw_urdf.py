@@ -43,7 +43,6 @@ WRIST = (0.85, 2.2)   # wrist cylinder radius and length / forearm radius
 FLANGE = (0.5, 0.35)  # flange disc radius and thickness / c4
 PEDESTAL = 0.8     # largest pedestal radius / shoulder footprint (|a1| + shoulder half width)
 PEDESTAL_MIN = 0.25  # smallest pedestal height / c1 (a narrower pedestal is taken first)
-SWEEP_DEG = 0.25   # joint-2 step (deg) of the pedestal-height computation
 
 LINKS = ("base_link",) + tuple(f"link_{i}" for i in range(1, 7))
 OPW_AXES = np.eye(3)[[2, 1, 1, 2, 1, 2]]  # joint axes z y y z y z in the OPW frames (upright zero pose)
@@ -176,17 +175,17 @@ def envelopes(spec: OpwRobotSpec) -> list[Envelope]:
     r6, t6 = FLANGE[0] * p.c4, FLANGE[1] * p.c4  # flange disc
     y_arm = r4 + 2 * CLEAR                     # upper arm from y_arm to y_arm + 2u, beside the arm plane
     tube_end = p.c3 - math.hypot(p.c4, r6) - CLEAR  # tube from the elbow to here along axis 4
-    fail = f"{spec.model}: OPW geometry"
+    where = f"{spec.model}: OPW geometry"
     if tube_end < 2 * r4:
-        raise ConfigError(f"{fail}: c3 = {p.c3:g} m leaves no forearm between the elbow and the flange "
+        raise ConfigError(f"{where}: c3 = {p.c3:g} m leaves no forearm between the elbow and the flange "
                           f"(c4 = {p.c4:g} m); check c3 and c4")
     if R3 + math.hypot(r5, L5 / 2) > math.hypot(p.a2, p.c3) - CLEAR:
-        raise ConfigError(f"{fail}: the wrist centre is too close to axis 3 for an elbow and a wrist body; "
+        raise ConfigError(f"{where}: the wrist centre is too close to axis 3 for an elbow and a wrist body; "
                           "check a2 and c3")
     reach1 = p.c2 - R3 - CLEAR                 # shoulder inside this distance of axis 2 (xz)
     dx = abs(p.a1) + w1
     if dx ** 2 + w1 ** 2 > reach1 ** 2:
-        raise ConfigError(f"{fail}: a1 = {p.a1:g} m is too long for c2 = {p.c2:g} m to fit a shoulder that "
+        raise ConfigError(f"{where}: a1 = {p.a1:g} m is too long for c2 = {p.c2:g} m to fit a shoulder that "
                           "clears the elbow; check a1 and c2")
     j2 = spec.joints[1]
     theta2 = np.sort(p.signs[1] * np.array([j2.lower, j2.upper]) - p.offsets[1]) if not j2.endless \
@@ -197,7 +196,7 @@ def envelopes(spec: OpwRobotSpec) -> list[Envelope]:
         if top >= PEDESTAL_MIN * p.c1:
             break
     else:
-        raise ConfigError(f"{fail}: inside the range of {j2.name} the upper arm comes down to {lowest:.3f} m next "
+        raise ConfigError(f"{where}: inside the range of {j2.name} the upper arm comes down to {lowest:.3f} m next "
                           f"to axis 1 (axis 2 at c1 = {p.c1:g} m), leaving no room for a pedestal; narrow the "
                           f"range of {j2.name}")
     bottom = max(top - CLEAR, p.c1 - math.sqrt(reach1 ** 2 - dx ** 2))  # shoulder box bottom
@@ -220,8 +219,10 @@ def envelopes(spec: OpwRobotSpec) -> list[Envelope]:
 def _lowest_in_slab(a1: float, c1: float, u: float, c2: float, r0: float, theta2: np.ndarray) -> float:
     """Lowest height (m) the upper-arm box (x ±u, z −u … c2 + u about axis 2, in the arm plane)
     reaches within |x| ≤ r0 of axis 1, over joint-2 internal angles θ2 from theta2[0] to theta2[1]
-    (SWEEP_DEG steps and both ends); inf if it never comes within r0."""
-    th = np.r_[np.arange(theta2[0], theta2[1], math.radians(SWEEP_DEG)), theta2[1]][:, None]
+    (both ends, and steps that move no corner by more than CLEAR / 2); inf if it never comes
+    within r0."""
+    step = CLEAR / (2 * (c2 + 2 * u))  # rad: a corner is at most c2 + 2u from axis 2
+    th = np.r_[np.arange(theta2[0], theta2[1], step), theta2[1]][:, None]
     x0, z0 = np.array([-u, u, u, -u]), np.array([-u, -u, c2 + u, c2 + u])
     X = a1 + x0 * np.cos(th) + z0 * np.sin(th)   # corners (N, 4), rotated about axis 2 by θ2
     Z = c1 - x0 * np.sin(th) + z0 * np.cos(th)

@@ -43,8 +43,8 @@ def cell_yaml(spec: OpwRobotSpec, name: str, brand: str) -> str:
 # Starter cell written by fp-cell new: replace the positioner, part, tool and placements with your
 # cell's (docs/cell-format.md, "Writing a new cell"), then run fp-info {name} --check.
 schema: fpcell.cell/1
-name: {name}
-description: {spec.model} with a placeholder turntable and plate (starter cell)
+name: {_quote(name)}
+description: {_quote(spec.model + " with a placeholder turntable and plate (starter cell)")}
 
 robot:
   model: {_quote(spec.model)}
