@@ -95,8 +95,8 @@ def ref_binding(g, reason, layer, reached):
 
 
 def brute(g, lim, edges, accel):
-    """Enumerate every path of every branch: (best total, dead layer or None, reached (M, B) bool
-    at dead − 1: the nodes that some feasible path prefix ends at)."""
+    """Enumerate every path of every branch: (best cost — time plus node costs —, dead layer or
+    None, reached (M, B) bool at dead − 1: the nodes that some feasible path prefix ends at)."""
     time, dq, _ = edges
     n, M, B, J = g.shape
     seq = np.indices((M,) * n).reshape(n, -1).T
@@ -112,14 +112,14 @@ def brute(g, lim, edges, accel):
     alive = np.empty((B, len(seq), n), bool)
     for b in range(B):
         alive[b, :, 0] = g.ok[0, seq[:, 0], b]
-        cost = np.zeros(len(seq))
+        cost = g.node_cost[0, seq[:, 0], b].copy()
         for i in range(1, n):
             t = time[i][seq[:, i - 1], seq[:, i], b]
             good = alive[b, :, i - 1] & (t < INF)
             if accel and i >= 2:
                 good &= triple_ok[i][seq[:, i - 2], seq[:, i - 1], seq[:, i], b]
             alive[b, :, i] = good
-            cost += np.where(good, t, 0.0)
+            cost += np.where(good, t + g.node_cost[i, seq[:, i], b], 0.0)
         if alive[b, :, -1].any():
             best = min(best, cost[alive[b, :, -1]].min())
     layer_alive = alive.any(axis=(0, 1))
@@ -136,12 +136,12 @@ def brute(g, lim, edges, accel):
 def ref_paper(g, lim, edges):
     """Seed 000 Algorithm 2 loop by loop, per branch: D(k, i) = min_j D(j, i−1) + dist, the
     acceleration test from the third layer on with L(P(j, i−1), i−2); argmin ties to the smallest
-    lattice move. Returns (D_min, path k0, branch, dead layer, reached (M, B) at dead − 1)."""
+    lattice move; node costs added after the min. Returns (D_min, path k0, branch, dead layer, reached (M, B) at dead − 1)."""
     time, dq, _ = edges
     n, M, B, J = g.shape
     tables = []
     for b in range(B):
-        D = [[0.0 if g.ok[0, k, b] else INF for k in range(M)]]
+        D = [[g.node_cost[0, k, b] if g.ok[0, k, b] else INF for k in range(M)]]
         P = [[None] * M]
         for i in range(1, n):
             Di, Pi = [], []
@@ -160,7 +160,7 @@ def ref_paper(g, lim, edges):
                     else:
                         r.append(INF)
                 m = min(r)
-                Di.append(m)
+                Di.append(m + g.node_cost[i, k, b])
                 Pi.append(min((j for j in range(M) if r[j] == m), key=lambda j: ref_rank(g, i, j, k))
                           if m < INF else None)
             D.append(Di)
@@ -188,7 +188,8 @@ def ref_paper(g, lim, edges):
 @st.composite
 def cases(draw):
     """A random (LayeredGraph, MotionLimits): 3–6 layers, M = 2–6 over a 1- or 2-axis lattice
-    (each axis wrapping or not), 1–3 branches and joints, random windows, ok masks and bounds."""
+    (each axis wrapping or not), 1–3 branches and joints, random windows, ok masks and bounds;
+    node costs 0 or dyadic (exact sums, ties stay ties)."""
     two_axis = draw(st.booleans())
     dims = draw(st.sampled_from([(2, 2), (2, 3), (3, 2)])) if two_axis else (draw(st.integers(2, 6)),)
     M = int(np.prod(dims))
@@ -202,20 +203,23 @@ def cases(draw):
     ok = rng.random((n, M, B)) < draw(st.sampled_from([0.6, 0.85, 1.0]))
     t_min = rng.choice([0.125, 0.25, 0.5, 1.0], n)
     t_max = np.where(rng.random(n) < 0.7, INF, rng.choice([1.0, 2.0, 4.0], n))
-    g = LayeredGraph(q, ok, dims, lo, hi, rng.random(nP) < 0.5, t_min, t_max)
+    node_cost = rng.integers(0, 17, (n, M, B)) / 64.0 if draw(st.booleans()) else None
+    g = LayeredGraph(q, ok, dims, lo, hi, rng.random(nP) < 0.5, t_min, t_max, node_cost)
     lim = MotionLimits(rng.choice([0.5, 1.0, 2.0, 4.0], J), rng.choice([0.5, 1.0, 2.0, 4.0, 16.0], J),
                        np.where(rng.random(J) < 0.5, INF, rng.choice([2.0, 3.0, 5.0], J)), rng.random(J) < 0.5)
     return g, lim
 
 
 def check_path(g, lim, r: PlanResult, edges):
-    """A feasible result is a path of edges whose times are dt and whose sum is total."""
+    """A feasible result is a path of edges whose times are dt, whose sum is total, and whose
+    cost is total plus the node costs along it."""
     time = edges[0]
     n = g.shape[0]
     assert r.node.shape == (n,) and r.dt.shape == (n - 1,)
     for i in range(1, n):
         assert time[i][r.node[i - 1], r.node[i], r.branch] == pytest.approx(r.dt[i - 1], rel=1e-12)
     assert r.total == pytest.approx(r.dt.sum(), rel=1e-12)
+    assert r.cost == pytest.approx(r.total + g.node_cost[np.arange(n), r.node, r.branch].sum(), rel=1e-12)
 
 
 def check_infeasible(g, r: PlanResult, edges, dead, reached):
@@ -235,7 +239,7 @@ def test_velocity_equals_enumeration_and_dijkstra(case):
     r, rd = plan(g, lim, "velocity"), plan_dijkstra(g, lim)
     if best < INF:
         assert r.feasible and rd.feasible
-        assert r.total == pytest.approx(best, rel=1e-12) and rd.total == pytest.approx(best, rel=1e-12)
+        assert r.cost == pytest.approx(best, rel=1e-12) and rd.cost == pytest.approx(best, rel=1e-12)
         check_path(g, lim, r, edges)
         check_path(g, lim, rd, edges)
     else:
@@ -251,14 +255,14 @@ def test_exact_equals_enumeration(case):
     best, dead, reached = brute(g, lim, edges, accel=True)
     r = plan(g, lim, "exact")
     if best < INF:
-        assert r.feasible and r.total == pytest.approx(best, rel=1e-12)
+        assert r.feasible and r.cost == pytest.approx(best, rel=1e-12)
         check_path(g, lim, r, edges)
         time, dq, _ = edges
         for i in range(2, g.shape[0]):
             h, j, k = r.node[i - 2:i + 1]
             assert ref_accel(dq[i - 1][h, j, r.branch], time[i - 1][h, j, r.branch], dq[i][j, k, r.branch],
                              time[i][j, k, r.branch], lim.acceleration)
-        assert plan(g, lim, "velocity").total <= r.total
+        assert plan(g, lim, "velocity").cost <= r.cost
     else:
         check_infeasible(g, r, edges, dead, reached)
 
@@ -272,9 +276,9 @@ def test_paper_equals_algorithm_2(case):
     r = plan(g, lim, "paper")
     if best < INF:
         assert r.feasible and r.branch == branch and r.node.tolist() == path
-        assert r.total == pytest.approx(best, rel=1e-12)
+        assert r.cost == pytest.approx(best, rel=1e-12)
         check_path(g, lim, r, edges)
-        assert plan(g, lim, "exact").total <= r.total  # the greedy path passes every triple test
+        assert plan(g, lim, "exact").cost <= r.cost  # the greedy path passes every triple test
     else:
         check_infeasible(g, r, edges, dead, reached)
 
@@ -288,10 +292,10 @@ def test_tighter_limits_never_faster(case, joint, factor):
                           lim.acceleration, lim.max_step, lim.angular)
     weaker = MotionLimits(lim.velocity, lim.acceleration * np.where(np.arange(len(lim.velocity)) == c, factor, 1.0),
                           lim.max_step, lim.angular)
-    v = plan(g, lim, "velocity").total
-    assert plan(g, slower, "velocity").total >= v
-    assert plan(g, weaker, "velocity").total == v
-    assert plan(g, weaker, "exact").total >= plan(g, lim, "exact").total
+    v = plan(g, lim, "velocity").cost
+    assert plan(g, slower, "velocity").cost >= v
+    assert plan(g, weaker, "velocity").cost == v
+    assert plan(g, weaker, "exact").cost >= plan(g, lim, "exact").cost
 
 
 # ---------------------------------------------------------------- hand-made graphs
@@ -326,6 +330,25 @@ def test_paper_greedy_weakness():
     missed = plan(no_y2, lim, "paper")
     assert not missed.feasible and missed.dead_layer == 2
     assert missed.binding == {"inadmissible": 1, "window": 0, "step": 0, "time": 0, "acceleration": 1}
+
+
+@pytest.mark.parametrize("algorithm", ["velocity", "paper", "exact"])
+def test_node_cost_decides_among_equal_times(algorithm):
+    """Three parallel lines at t_min: without node costs the lowest index wins the tie; a cost on
+    lines 0 and 2 leaves line 1, at the same time; a cost larger than what another line's time
+    adds is paid by the time instead (the DP minimises the sum)."""
+    n = 4
+    q = np.tile([0.0, 1.0, 2.0], (n, 1))
+    lim = one_joint()
+    plain = line_graph(q, lo=0, hi=0)
+    assert plan(plain, lim, algorithm).node.tolist() == [0] * n
+    cost = np.zeros((n, 3, 1))
+    cost[:, [0, 2]] = 0.125
+    r = plan(dataclasses.replace(plain, node_cost=cost), lim, algorithm)
+    assert r.node.tolist() == [1] * n and r.total == 3.0 and r.cost == 3.0
+    q[1:, 1] = [2.0, 3.0, 4.0]  # line 1 now moves 1 rad per edge at 0.5 rad/s: 2 s an edge
+    r = plan(dataclasses.replace(line_graph(q, lo=0, hi=0), node_cost=cost), one_joint(velocity=0.5), algorithm)
+    assert r.node.tolist() == [0] * n and r.total == 3.0 and r.cost == 3.5
 
 
 def test_exact_tighter_velocity_can_be_faster():
@@ -422,6 +445,7 @@ def assert_same(a: PlanResult, b: PlanResult):
     """Equal results, bit for bit (the sparse velocity kernel's edge times included)."""
     assert a.feasible == b.feasible and a.branch == b.branch and a.dead_layer == b.dead_layer
     assert np.array_equal(a.node, b.node) and a.total == b.total and a.binding == b.binding
+    assert a.cost == b.cost or (a.cost is None and b.cost is None)
     assert np.array_equal(a.dt, b.dt)
 
 
@@ -489,7 +513,7 @@ def test_sparse_velocity_kernel_on_lattice_positioners(case):
     sparse, dense = _kernel_pair(g, lim, "velocity")
     assert_same(sparse, dense)
     best, _, _ = brute(g, lim, ref_edges(g, lim), accel=False)
-    assert sparse.total == pytest.approx(best, rel=1e-12) if best < INF else not sparse.feasible
+    assert sparse.cost == pytest.approx(best, rel=1e-12) if best < INF else not sparse.feasible
 
 
 @SETTINGS

@@ -148,7 +148,7 @@ def test_fp_smooth_end_to_end(planar_plan):
     task = art.task_index >= 0  # the other knots were added where the motion collided between two
     np.testing.assert_array_equal(art.knots.q[task], plan.knots.q)  # profile "none": the planned knots
     np.testing.assert_array_equal(art.task_index[task], plan.task_index)
-    assert (~task).sum() <= 5
+    assert (~task).sum() <= 15  # at most 5 repairs, each splitting an interval and its two neighbours
     s = art.samples
     assert np.diff(s.t).max() <= 1e-3 + 1e-12 and s.t[-1] == pytest.approx(course["time_s"])
     cell = load_cell("planar-2r")

@@ -14,7 +14,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from fpcell.cell.model import Cell, artefact_cell
 from fpcell.core import se3
@@ -191,6 +190,7 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
             # the path first (free of collisions, on the course within tolerance): the speeds are
             # repaired on it
             hit = np.unique(interval[np.concatenate([check.collision_samples, check.off_path_samples])])
+            hit = np.unique(np.clip(hit[:, None] + [-1, 0, 1], 0, len(chords) - 1))  # and their neighbours, where the spline's error moves to
             mid_frames, mid_q, ok = _middle_knots(cell, gcfg, world, frames, q, branch, hit, on_path)
             if not ok.any():
                 break
@@ -234,11 +234,7 @@ def _middle_knots(cell, gcfg, world, frames, q, branch, intervals, on_path: bool
         mid = tcp_in_part(cell, q_mid) @ se3.inv(T_TASK_TCP)
         ok = ~world.check(q_mid[:, :n_r], q_mid[:, n_r:], include_head_part=True, include_positioner=True).collides
         return mid, q_mid, ok
-    a, b = frames[intervals], frames[intervals + 1]
-    step = Rotation.from_matrix(np.swapaxes(a[:, :3, :3], 1, 2) @ b[:, :3, :3]).as_rotvec()
-    mid = a.copy()
-    mid[:, :3, :3] = a[:, :3, :3] @ Rotation.from_rotvec(0.5 * step).as_matrix()
-    mid[:, :3, 3] = 0.5 * (a[:, :3, 3] + b[:, :3, 3])
+    mid = se3.halfway(frames[intervals], frames[intervals + 1])
     res = apply_profile(cell, gcfg, world, mid, q_mid, int(branch[0]), q_mid[:, n_r:])
     return mid, res.q, res.kept == Status.OK
 

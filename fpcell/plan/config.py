@@ -27,6 +27,7 @@ class PlanConfig:
     lazy_max_rounds: int
     course_gap: float        # s
     transits: bool
+    clearance_weight: float  # node cost per unit of margin cost, in mean edge times (plan.margins)
 
 
 def plan_config(section: dict, source: str | SourceMap) -> PlanConfig:
@@ -50,7 +51,8 @@ def plan_config(section: dict, source: str | SourceMap) -> PlanConfig:
         refine=tuple(refine),
         lazy_max_rounds=f.integer("lazy_max_rounds", minimum=1, maximum=10_000),
         course_gap=f.number("course_gap_s", positive=True, maximum=3600),
-        transits=f.boolean("transits"))
+        transits=f.boolean("transits"),
+        clearance_weight=f.number("clearance_weight", nonnegative=True, maximum=0.1))
     if cfg.lay_down_min >= cfg.lay_down_max:
         speed.fail("expected min < max")
     steps.done()

@@ -10,6 +10,7 @@ from fpcell.graph.status import ADMISSIBLE
 from fpcell.kinematics.branches import multi_turn_joints, wrap
 from fpcell.plan.config import PlanConfig
 from fpcell.plan.layered import LayeredGraph, MotionLimits
+from fpcell.plan.margins import margin_cost
 
 
 def segment_lengths(frames: np.ndarray) -> np.ndarray:
@@ -70,7 +71,9 @@ def layered(cell: Cell, cfg: PlanConfig, frames: np.ndarray, q_R: np.ndarray, st
     q_R (n, M, B, 6) rad, status (n, M, B); grid: positioner values shared (M, nP) or per task
     point (n, M, nP) on a lattice of ``dims`` with ``steps`` (nP,) rad. With a shared full-range
     grid the window is the largest step in lattice units, wrapping on full-turn endless axes; with
-    per-point bands it is shifted by the band centres' change between layers.
+    per-point bands it is shifted by the band centres' change between layers. Each admissible
+    node costs ``cfg.clearance_weight`` × the mean t_min × its ``margin_cost``: the DP's time is
+    then at most that fraction (× n / (n − 1)) above the optimum.
     """
     n, M, B, _ = q_R.shape
     g = np.broadcast_to(grid, (n,) + grid.shape) if grid.ndim == 2 else grid
@@ -92,7 +95,11 @@ def layered(cell: Cell, cfg: PlanConfig, frames: np.ndarray, q_R: np.ndarray, st
         lo[1:] = np.ceil((-cfg.max_step_positioner - shift) / steps - 1e-9).astype(np.int64)
         hi[1:] = np.floor((cfg.max_step_positioner - shift) / steps + 1e-9).astype(np.int64)
     t_min, t_max = time_bounds(frames, cfg)
-    return LayeredGraph(q, ok, dims, lo, hi, wrap_axes, np.maximum(t_min, 1e-9), t_max)
+    node_cost = np.zeros(ok.shape)
+    if cfg.clearance_weight > 0 and n > 1:
+        nodes = np.nonzero(ok)
+        node_cost[nodes] = cfg.clearance_weight * t_min[1:].mean() * margin_cost(cell, q[nodes][:, :len(r.names)], fixed)
+    return LayeredGraph(q, ok, dims, lo, hi, wrap_axes, np.maximum(t_min, 1e-9), t_max, node_cost)
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,9 @@
 """Classical baseline (seed 000 §4.2, refs. [18–20]): Dijkstra's shortest path on the layered
 graph plus a virtual source and sink, velocity limits only (no acceleration test).
 
-Node (i, k, b) is vertex (i·M + k)·B + b; the source (vertex n·M·B) has edges of weight 0 to every
-ok node of layer 0, every ok node of layer n − 1 an edge of weight 0 to the sink (n·M·B + 1).
+Node (i, k, b) is vertex (i·M + k)·B + b; the source (vertex n·M·B) has edges to every ok node of
+layer 0, every ok node of layer n − 1 an edge of weight 0 to the sink (n·M·B + 1). An edge into a
+node weighs its time plus the node's cost (``LayeredGraph.node_cost``), the source's edges the cost.
 The edges and their times are those of ``plan`` (same window, step and time rules); building the
 sparse graph (vectorised numpy, one layer at a time) is part of the baseline's cost.
 """
@@ -24,7 +25,7 @@ def edge_list(graph: LayeredGraph, limits: MotionLimits) -> tuple[np.ndarray, np
     off, noff, win = window_offsets(graph)
     ids = np.arange(n * M * B, dtype=np.int64).reshape(n, M, B)
     first, last = ids[0][graph.ok[0]], ids[n - 1][graph.ok[n - 1]]
-    tails, heads, weights = [np.full(len(first), n * M * B)], [first], [np.zeros(len(first))]
+    tails, heads, weights = [np.full(len(first), n * M * B)], [first], [graph.node_cost[0][graph.ok[0]]]
     pairs = {}
     for i in range(1, n):
         u = win[i]
@@ -40,7 +41,7 @@ def edge_list(graph: LayeredGraph, limits: MotionLimits) -> tuple[np.ndarray, np
         keep = (np.abs(d) <= limits.max_step).all(axis=1) & (t <= graph.t_max[i])
         tails.append(ids[i - 1, j[keep], b[keep]])
         heads.append(ids[i, k[keep], b[keep]])
-        weights.append(t[keep])
+        weights.append(t[keep] + graph.node_cost[i, k[keep], b[keep]])
     tails.append(last)
     heads.append(np.full(len(last), n * M * B + 1))
     weights.append(np.zeros(len(last)))
@@ -59,11 +60,12 @@ def plan_dijkstra(graph: LayeredGraph, limits: MotionLimits) -> PlanResult:
         reached = dist[:N].reshape(n, M, B) < math.inf
         dead = int(np.argmin(reached.any(axis=(1, 2))))
         counts = binding_counts(graph, limits, dead, reached[dead - 1] if dead else None)
-        return PlanResult(False, np.zeros(0, np.int64), -1, np.zeros(0), math.inf, dead, counts)
+        return PlanResult(False, np.zeros(0, np.int64), -1, np.zeros(0), math.inf, dead, counts, math.inf)
     vertex = np.empty(n, np.int64)
     v = before[N + 1]
     for i in range(n - 1, -1, -1):
         vertex[i] = v
         v = before[v]
     node, branch = (vertex // B) % M, int(vertex[0] % B)
-    return PlanResult(True, node, branch, path_times(graph, limits, node, branch), float(dist[N + 1]))
+    dt = path_times(graph, limits, node, branch)
+    return PlanResult(True, node, branch, dt, float(sum(dt.tolist())), cost=float(dist[N + 1]))

@@ -2,7 +2,10 @@
 
 D(k, i) = min_j D(j, i − 1) + Δt(j → k)  (19), edge time (15) with the process bounds, over the
 window offsets of each layer; free start node in layer 0, free end node in layer n − 1, one branch
-per course. Three variants (``Algorithm``):
+per course. Each node's cost c(k, i) (``LayeredGraph.node_cost``, s) is added after the min,
+D(k, i) = (min_j D(j, i − 1) + Δt) + c(k, i), D(k, 0) = c(k, 0), in every kernel in that order, so
+the kernels still agree bit for bit; c does not change which predecessor a node takes, only
+which paths win downstream. Three variants (``Algorithm``):
 
 - ``velocity``: no acceleration test. Memory: the predecessors, n·M·B int32.
 - ``paper``: Algorithm 2 as the seed gives it — from layer 2 on (the text's third column) a
@@ -231,13 +234,14 @@ def _pads(off, noff):
 
 
 @njit(cache=True)
-def _start(ok, D0):
-    """Cost 0 at every admissible node of layer 0 (D0 (B, M), inf elsewhere); False if there is none."""
+def _start(ok, node_cost, D0):
+    """Cost node_cost[0, k, b] (the node cost) at every admissible node of layer 0 (D0 (B, M), inf
+    elsewhere); False if there is none."""
     reached = False
     for k in range(ok.shape[1]):
         for b in range(ok.shape[2]):
             if ok[0, k, b]:
-                D0[b, k] = 0.0
+                D0[b, k] = node_cost[0, k, b]
                 reached = True
     return reached
 
@@ -259,7 +263,7 @@ def _live(ok_row, d_row):
 
 
 @njit(cache=True)
-def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win, test_from):
+def _node_dp(q, ok, node_cost, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win, test_from):
     """Node DP (19); from layer test_from on, test (17) against the stored predecessor.
 
     Returns P (n, M, B) int32 best predecessor (−1 in layer 0 or unreached), the costs (B, M) s
@@ -283,7 +287,7 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
     bw = np.empty((B, M), np.int64)
     row = np.empty(m2)
     v = np.empty(J)
-    if not _start(ok, D[0]):
+    if not _start(ok, node_cost, D[0]):
         return P, D[0], 0
     for i in range(1, n):
         Dp, Dc = D[(i - 1) % 2], D[i % 2]
@@ -346,7 +350,7 @@ def _node_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                             t = _velocity(q, i, j, k, b, inv_v, angular, t_min[i], v)
                         Tc[b, k] = t
                         Vc[b, k] = v
-                    Dc[b, k] = r
+                    Dc[b, k] = r + node_cost[i, k, b]
                     P[i, k, b] = j
                     reached = True
         if not reached:
@@ -454,7 +458,7 @@ SCAN = 4  # predecessors whose lattice bounds the sparse velocity kernel checks 
 
 
 @njit(cache=True)
-def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wrap, off, noff, win, lat):
+def _sparse_velocity_dp(q, ok, node_cost, t_min, t_max, inv_v, max_step, angular, dims, wrap, off, noff, win, lat):
     """The velocity DP of ``_node_dp`` (same costs, same ties: the first window offset wins)
     visiting only admissible nodes and reached predecessors — faster on graphs where most nodes
     are inadmissible (real cells: 10–20 % admissible). Predecessors come from a table per window
@@ -488,10 +492,11 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
     for k in range(M):
         for b in range(B):
             if ok[0, k, b]:
-                D[0, b, k] = dmin[0, b] = 0.0
+                D[0, b, k] = node_cost[0, k, b]
+                dmin[0, b] = min(dmin[0, b], node_cost[0, k, b])
                 if not _on_lattice(q, 0, k, b, lat):
                     on[0, b] = False
-    if not (dmin[0] == 0.0).any():
+    if not (dmin[0] < np.inf).any():
         return node, -1, np.inf, 0, ok[0], dt
     for i in range(1, n):
         Dp, Dc = D[(i - 1) % 2], D[i % 2]
@@ -567,9 +572,9 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
                             if best <= dp[b] + tmin:
                                 break  # no later candidate is cheaper
                 if arg >= 0:
-                    Dc[b, k] = best
+                    Dc[b, k] = best + node_cost[i, k, b]
                     P[i, k, b] = arg
-                    dc[b] = best if best < dc[b] else dc[b]
+                    dc[b] = Dc[b, k] if Dc[b, k] < dc[b] else dc[b]
                     if not kon:
                         onc[b] = False
         if not (dc < np.inf).any():
@@ -594,7 +599,7 @@ def _sparse_velocity_dp(q, ok, t_min, t_max, inv_v, max_step, angular, dims, wra
 
 
 @njit(cache=True)
-def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win):
+def _pair_dp(q, ok, node_cost, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win):
     """Pair DP: state (b, w, k) of layer i is the edge (pred(k, w), i − 1) → (k, i); n ≥ 2.
 
     Returns ptr (n, B, W, M) int32, the window offset of the state's predecessor pair (−1 in
@@ -664,7 +669,7 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                     j = _pred(k1, k2, off[u, w, 0], off[u, w, 1], dims, wrap)
                     t = _velocity(q, i, j, k, b, inv_v, angular, t_min[i], v)
                     if i == 1:
-                        Ec[b, w, k] = t
+                        Ec[b, w, k] = (node_cost[0, j, b] + t) + node_cost[1, k, b]
                     else:
                         h = hbest[b, j]
                         if not _accel_ok(v, t, Vp[b, h, j], Tp[b, h, j], acc):
@@ -677,7 +682,7 @@ def _pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off
                                     h, e = x, Ep[b, x, j]
                             if h < 0:
                                 continue
-                        Ec[b, w, k] = Ep[b, h, j] + t
+                        Ec[b, w, k] = (Ep[b, h, j] + t) + node_cost[i, k, b]
                         ptr[i, b, w, k] = h
                     reached = True
                     Tc[b, w, k] = t
@@ -843,7 +848,7 @@ def _sort_block(order, E, W_, lo, hi):
 
 
 @njit(cache=True)
-def _sparse_pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win, wid):
+def _sparse_pair_dp(q, ok, node_cost, t_min, t_max, inv_v, max_step, acc, angular, dims, wrap, off, noff, win, wid):
     """The pair DP of ``_pair_dp`` (same costs, same ties) over the existing states only: the
     edges j → k between reached and admissible nodes. A state's predecessors (h, j) are taken in
     (cost, window order): the cheapest first, and only if it fails (17) are the others sorted
@@ -934,7 +939,7 @@ def _sparse_pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wr
                     if t == np.inf:
                         continue
                     if i == 1:
-                        e, h = t, -1
+                        e, h = (node_cost[0, j, b] + t) + node_cost[1, k, b], -1
                     elif not _may_pass(v, t, lo_v[b, j], hi_v[b, j], acc):
                         continue
                     else:  # the cheapest predecessor pair that passes (17)
@@ -957,7 +962,7 @@ def _sparse_pair_dp(q, ok, t_min, t_max, inv_v, max_step, acc, angular, dims, wr
                                 h = porder[y]
                         if h < 0:
                             continue
-                        e = pE[h] + t
+                        e = (pE[h] + t) + node_cost[i, k, b]
                     cE[s], cT[s], cW[s], cJ[s], cP[s] = e, t, w, j, h
                     cV[s, :] = v
                     s += 1
@@ -1087,21 +1092,21 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
         raise ValueError(f"plan: limits are for {limits.velocity.shape[0]} joints, the graph has {J}")
     off, noff, win = window_offsets(graph)
     dims, wraps = _lattice(graph)
-    args = (graph.q, graph.ok, graph.t_min, graph.t_max, 1.0 / limits.velocity, limits.max_step,
+    args = (graph.q, graph.ok, graph.node_cost, graph.t_min, graph.t_max, 1.0 / limits.velocity, limits.max_step,
             limits.acceleration, limits.angular, dims, wraps, off, noff, win)
     sparse = np.count_nonzero(graph.ok) < SPARSE_BELOW.get(algorithm, 0.0) * graph.ok.size
     if sparse and (algorithm is Algorithm.VELOCITY or (algorithm is Algorithm.EXACT and n >= 2)):
         if algorithm is Algorithm.EXACT:
-            node, b, total, dead, reached = _sparse_pair_dp(*args, _window_ids(off, noff, dims, wraps))
+            node, b, cost, dead, reached = _sparse_pair_dp(*args, _window_ids(off, noff, dims, wraps))
         else:
             lat = _lattice_values(graph.q, graph.ok, min(len(graph.dims), J))
-            node, b, total, dead, reached, dt = _sparse_velocity_dp(*args[:6], *args[7:], lat)
+            node, b, cost, dead, reached, dt = _sparse_velocity_dp(*args[:7], *args[8:], lat)
         if dead >= 0:
             return PlanResult(False, np.zeros(0, np.int64), -1, np.zeros(0), math.inf, dead,
-                              binding_counts(graph, limits, dead, reached))
+                              binding_counts(graph, limits, dead, reached), math.inf)
         if algorithm is Algorithm.EXACT:
             dt = path_times(graph, limits, node, int(b))
-        return PlanResult(True, node, int(b), dt, float(total))
+        return _feasible(node, int(b), dt, cost)
     if algorithm is Algorithm.EXACT and n >= 2:
         ptr, cost, dead = _pair_dp(*args)
         reached = graph.ok[0] if dead == 1 else (cost < np.inf).any(axis=1).T
@@ -1110,7 +1115,7 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
         reached = (cost < np.inf).T
     if dead >= 0:
         return PlanResult(False, np.zeros(0, np.int64), -1, np.zeros(0), math.inf, dead,
-                          binding_counts(graph, limits, dead, reached))
+                          binding_counts(graph, limits, dead, reached), math.inf)
     node = np.empty(n, np.int64)
     if cost.ndim == 2:
         b, node[-1] = np.unravel_index(np.argmin(cost), (B, M))
@@ -1124,4 +1129,10 @@ def plan(graph: LayeredGraph, limits: MotionLimits, algorithm: Algorithm | str) 
                 tables[u] = pred_table(graph, off[u], int(noff[u]))
             node[i - 1] = tables[u][node[i], w]
             w = ptr[i, b, w, node[i]]
-    return PlanResult(True, node, int(b), path_times(graph, limits, node, int(b)), float(cost.min()))
+    return _feasible(node, int(b), path_times(graph, limits, node, int(b)), cost.min())
+
+
+def _feasible(node: np.ndarray, branch: int, dt: np.ndarray, cost: float) -> PlanResult:
+    """The result of a path: its time summed in path order (as the kernels add, so that it is
+    their cost bit for bit where every node cost is 0) and the kernel's cost."""
+    return PlanResult(True, node, branch, dt, float(sum(dt.tolist())), cost=float(cost))

@@ -39,6 +39,8 @@ class LayeredGraph:
     t_min: (n,) s — minimum edge time into layer i (segment length / max lay-down speed); > 0
         for the acceleration test (a zero-time edge fails every test it takes part in).
     t_max: (n,) s — maximum edge time into layer i (segment length / min lay-down speed, or inf).
+    node_cost: (n, M, B) s ≥ 0 — added to the cost of every path through the node (None: 0): the
+        DP minimises time + node costs, a secondary cost that decides among (nearly) equal times.
     Arrays are stored as contiguous float64 / bool / int64 (a copy only where needed).
     """
 
@@ -50,6 +52,7 @@ class LayeredGraph:
     wrap: np.ndarray
     t_min: np.ndarray
     t_max: np.ndarray
+    node_cost: np.ndarray | None = None
 
     def __post_init__(self):
         put = object.__setattr__
@@ -61,13 +64,16 @@ class LayeredGraph:
         put(self, "wrap", np.ascontiguousarray(self.wrap, dtype=np.bool_))
         for name in ("t_min", "t_max"):
             put(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.float64))
+        if self.node_cost is None:
+            put(self, "node_cost", np.zeros(self.ok.shape))
+        put(self, "node_cost", np.ascontiguousarray(self.node_cost, dtype=np.float64))
         if self.q.ndim != 4:
             raise ValueError(f"LayeredGraph: q must be (n, M, B, J), got shape {self.q.shape}")
         n, M, B, _ = self.q.shape
         nP = len(self.dims)
         if nP not in (1, 2) or int(np.prod(self.dims)) != M or min(self.dims) < 1:
             raise ValueError(f"LayeredGraph: dims {self.dims} do not flatten to M = {M}")
-        expected = {"ok": (n, M, B), "window_lo": (n, nP), "window_hi": (n, nP), "wrap": (nP,),
+        expected = {"ok": (n, M, B), "node_cost": (n, M, B), "window_lo": (n, nP), "window_hi": (n, nP), "wrap": (nP,),
                     "t_min": (n,), "t_max": (n,)}
         for name, shape in expected.items():
             if getattr(self, name).shape != shape:
@@ -75,6 +81,8 @@ class LayeredGraph:
                                  f"got {getattr(self, name).shape}")
         if n < 1:
             raise ValueError("LayeredGraph: needs at least one layer")
+        if not (self.node_cost >= 0).all() or not np.isfinite(self.node_cost).all():
+            raise ValueError("LayeredGraph: node_cost must be finite and >= 0")
 
     @property
     def shape(self) -> tuple[int, int, int, int]:
@@ -121,6 +129,8 @@ class PlanResult:
     feasible: a path through all n layers exists (for the algorithm's acceleration rule).
     node: (n,) int lattice index per layer (flat, C order); branch: int, one for the course;
     dt: (n − 1,) s edge times; total: s, their sum (inf when infeasible; node, dt empty, branch −1).
+    cost: s, what the DP minimised — total plus the node costs of the path (inf when infeasible,
+        None: not a DP result).
     dead_layer: first layer with no reachable node (None when feasible).
     binding: at the dead layer, counts of candidate edges by the first rule that rejects them, over
         every (reached node of layer dead − 1, node of layer dead, same branch) — keys
@@ -136,3 +146,4 @@ class PlanResult:
     total: float
     dead_layer: int | None = None
     binding: dict[str, int] = field(default_factory=dict)
+    cost: float | None = None

@@ -65,9 +65,10 @@ class Clearance:
 
 def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: PlanConfig, cell: Cell,
            world, stats: Stats, frames: np.ndarray, clearance: Clearance | None) -> tuple[LayeredGraph, PlanResult]:
-    """DP on one layered graph of the task frames (n, 4, 4); with UNCHECKED nodes (``unchecked`` (n, M, B) bool), the lazy
-    loop: check the path's nodes and segment midpoints for collision, drop what collides, plan
-    again — until the path is collision-free (or ``lazy_max_rounds``, then infeasible). With a
+    """DP on one layered graph of the task frames (n, 4, 4), then the lazy loop: check the path's
+    UNCHECKED nodes (``unchecked`` (n, M, B) bool) and its segments' midpoints (in any collision
+    mode) for collision, drop what collides, plan again — until the path is collision-free (or
+    ``lazy_max_rounds``, then infeasible). With a
     ``clearance``, the path's first and last nodes must also be left and reached by that lift:
     where one is not, every admissible node of that end layer and branch is checked at once and
     the blocked ones dropped (``_drop_blocked_ends``), and the DP plans again."""
@@ -97,18 +98,16 @@ def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: P
                 ok = lg.ok.copy()
                 ok[li[hit], ki[hit], res.branch] = False
                 lg = dataclasses.replace(lg, ok=ok)
-            q_unwrapped, _ = unwrap_path(cell, lg.q[layers, res.node, res.branch], limits.angular)
-            mids = 0.5 * (q_unwrapped[1:] + q_unwrapped[:-1])
-            mid_hit = world.check(mids[:, :n_r], mids[:, n_r:], include_head_part=True,
-                                  include_positioner=True).collides
-            stats.lazy_checked += len(mids)
-            if mid_hit.any():  # a colliding segment removes its end node (conservative)
-                ok = lg.ok.copy()
-                end = np.flatnonzero(mid_hit) + 1
-                ok[end, res.node[end], res.branch] = False
-                lg = dataclasses.replace(lg, ok=ok)
-            if not lg.ok[layers, res.node, res.branch].all():
-                continue
+        mid_hit = _segments_collide(cell, world, frames, lg.q[layers, res.node, res.branch], res.branch, limits)
+        stats.lazy_checked += len(mid_hit)
+        if mid_hit.any():  # a colliding segment removes its end node (conservative)
+            stats.lazy_rounds += not unchecked.any()
+            ok = lg.ok.copy()
+            end = np.flatnonzero(mid_hit) + 1
+            ok[end, res.node[end], res.branch] = False
+            lg = dataclasses.replace(lg, ok=ok)
+        if not lg.ok[layers, res.node, res.branch].all():
+            continue
         if clearance is None:
             return lg, res
         lg, blocked = _drop_blocked_ends(lg, res, clearance, cell, world, cleared, stats)
@@ -116,6 +115,24 @@ def _solve(lg: LayeredGraph, unchecked: np.ndarray, limits: MotionLimits, cfg: P
             return lg, res
     raise LazyLimitError(f"the lazy collision loop did not converge in {cfg.lazy_max_rounds} rounds; "
                          "raise plan.lazy_max_rounds or build the graph with graph.collision=exact")
+
+
+def _segments_collide(cell: Cell, world, frames: np.ndarray, q: np.ndarray, branch: int,
+                      limits: MotionLimits) -> np.ndarray:
+    """(n − 1,) bool: the middle of each segment of a node path q (n, J) through the task frames
+    (n, 4, 4) collides or has no IK there — checked as fp-smooth follows the course: the task
+    frame half way, the positioner half way, the robot by IK on the path's branch (the graph
+    checks nodes, not edges; the collision mode does not matter)."""
+    q, _ = unwrap_path(cell, q, limits.angular)
+    n_r = len(cell.robot.limits.names)
+    q_mid = 0.5 * (q[1:] + q[:-1])
+    q_mid[:, :n_r] = exact_robot_joints(cell, se3.halfway(frames[:-1], frames[1:]), q_mid[:, n_r:], branch,
+                                        q_mid[:, :n_r])
+    no_ik = np.isnan(q_mid).any(axis=1)
+    hit = no_ik.copy()
+    hit[~no_ik] = world.check(q_mid[~no_ik, :n_r], q_mid[~no_ik, n_r:], include_head_part=True,
+                              include_positioner=True).collides
+    return hit
 
 
 def _drop_blocked_ends(lg: LayeredGraph, res: PlanResult, clearance: Clearance, cell: Cell, world, cleared: set,
@@ -189,7 +206,7 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph
         stats.stages.append({"step_deg": float(np.degrees(r.step)), "band_deg": float(np.degrees(r.band)),
                              "nodes": int(lg2.ok.size), "admissible": int(lg2.ok.sum()),
                              "total_s": float(res2.total), "algorithm": cfg.algorithm.value})
-        if res2.feasible and (res2.total <= res.total + 1e-12 or not stage_passed_test):
+        if res2.feasible and (res2.cost <= res.cost + 1e-12 or not stage_passed_test):
             lg, res = lg2, res2
             stage_passed_test = True
     if not stage_passed_test:
@@ -308,8 +325,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     tcfg = transit_config(transit_section, transit_source) if cfg.transits else None
     joined = cfg.transits and len({c.course_id for c in graph.courses}) > 1
     clearance = Clearance(tcfg.retract, tcfg.retract_step) if joined else None
-    needs_world = bool(cfg.refine) or joined or any((c.status == Status.UNCHECKED).any() for c in graph.courses)
-    if world is None and needs_world:
+    if world is None:  # every plan's segments are checked (``_solve``)
         from fpcell.cell.collision import CollisionWorld
         world = CollisionWorld(cell)
     course_summaries = []
@@ -338,9 +354,6 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     options = [pair for pair in options.values() if pair != [None, None]]
     ply = {}
     if cfg.transits and len(options) > 1 and not reports:  # unplanned courses are reported first, not hidden
-        if world is None:
-            from fpcell.cell.collision import CollisionWorld
-            world = CollisionWorld(cell)
         ids_ = [next(x[1] for x in pair if x is not None).course_id for pair in options]
         plies = [cid.rsplit("/", 1)[0] if "/" in cid else "" for cid in ids_]  # fp-path names courses <ply>/<k>
         seq, mode = sequence(cell, [tuple(x and x[2] for x in pair) for pair in options], tcfg, plies)
