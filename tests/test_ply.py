@@ -69,7 +69,8 @@ def smoothed(ply):
 def test_whole_ply_smoothed_and_posted(ply, smoothed):
     report = smoothed
     assert report["violations"] == 0 and len(report["transits"]) == 1
-    assert report["timeline"]["joins"] == 2 and report["timeline"]["violations"] == 0
+    assert report["transits"][0]["pieces"] == 3  # retract, the way across, approach: each from rest to rest
+    assert report["timeline"]["joins"] == 4 and report["timeline"]["violations"] == 0
     traj = read_trajectory(ply / "traj.mcap", "traj", 1)
     assert np.all(np.diff(traj.samples.t) > 0) and traj.samples.t[-1] == pytest.approx(report["total_time_s"])
     invoke(fp_smooth, ply / "plan.mcap", "-o", ply / "traj-jobs.mcap", "--jobs", "2")
@@ -77,6 +78,7 @@ def test_whole_ply_smoothed_and_posted(ply, smoothed):
     r = invoke(fp_post, ply / "traj.mcap", "--dialect", "krl", "-o", ply / "krl", "--json")
     post = json.loads(r.stdout)
     assert post["cycle_time_s"] >= report["total_time_s"]
+    assert post["exact_stops"] == 6  # each course's first and last point, and the tops of the transit's lifts
     assert (ply / "krl").is_dir()
     assert dependency_strings([ply]) == []  # path, graph, plan, traj and program: fpcell's bytes only
 

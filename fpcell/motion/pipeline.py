@@ -102,16 +102,24 @@ def read_plan(path, override: str | None = None) -> tuple[TrajectoryArtefact, st
 
 
 def pieces(plan: TrajectoryArtefact) -> list[Piece]:
-    """The plan's knots cut into courses and the transits between them."""
+    """The plan's knots cut into courses and the transits between them; a transit in up to three
+    pieces, each from rest to rest: the retract, the way across and the approach (its intervals
+    with a finite TCP speed cap are the lifts). Stopping at the top of a lift costs less than a
+    spline that must carry the way across's speed down to the lift's cap."""
     c = plan.course
+    capped = np.isfinite(plan.point_data["tcp_speed_max"])  # of the interval into each knot
     starts = np.flatnonzero(np.r_[True, c[1:] != c[:-1]])
     ends = np.r_[starts[1:], len(c)]
     out = []
     for k, (a, b) in enumerate(zip(starts, ends)):
         if c[a] >= 0:
             out.append(Piece(np.arange(a, b), int(c[a]), bool(k) and c[a - 1] < 0))
-        else:
-            out.append(Piece(np.arange(a - 1, b + 1), -1, True))
+            continue
+        index = np.arange(a - 1, b + 1)
+        free = np.flatnonzero(~capped[index[1:]])  # the intervals across
+        cuts = [0, free[0], free[-1] + 1, len(index) - 1] if free.size else [0, len(index) - 1]
+        cuts = sorted(set(cuts))
+        out.extend(Piece(index[u:v + 1], -1, True) for u, v in zip(cuts[:-1], cuts[1:]))
     return out
 
 
@@ -263,8 +271,10 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
         from fpcell.cell.collision import CollisionWorld
         world = CollisionWorld(cell)
     t0 = time.perf_counter()
+    course_before = np.maximum.accumulate([k if p.course >= 0 else -1 for k, p in enumerate(cut)])
+    course_after = np.minimum.accumulate([k if p.course >= 0 else len(cut) for k, p in enumerate(cut)][::-1])[::-1]
     labels = [plan.course_ids[p.course] if p.course >= 0 else
-              f"transit {plan.course_ids[cut[k - 1].course]} → {plan.course_ids[cut[k + 1].course]}"
+              f"transit {plan.course_ids[cut[course_before[k]].course]} → {plan.course_ids[cut[course_after[k]].course]}"
               for k, p in enumerate(cut)]
     global _WORKER
     _WORKER = (cell, cfg, gcfg, world, plan, cut, labels)
@@ -285,7 +295,7 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     courses = [r for r in results if r.piece.course >= 0]
     transits = [r for r in results if r.piece.course < 0]
     summary = {"cell": cell.reference, "courses": [_course_summary(r) for r in courses],
-               "transits": [_transit_summary(r) for r in transits],
+               "transits": [_transit_summary(group) for group in _by_label(transits)],
                "timeline": _timeline_summary(check),
                "certificate": combined([r.certificate for r in results], _gaps(timeline),
                                        float(plan.knots.t[-1])).summary(),
@@ -344,8 +354,35 @@ def _course_summary(r: PieceResult) -> dict:
             "max_lay_down_speed_mm_s": round(1e3 * v.max_tcp_speed, 3)}
 
 
-def _transit_summary(r: PieceResult) -> dict:
-    return {"id": r.label, **_timing_summary(r), "max_tcp_speed_mm_s": round(1e3 * r.verification.max_tcp_speed, 3)}
+def _by_label(results: list[PieceResult]) -> list[list[PieceResult]]:
+    """Consecutive results of one label together (a transit's retract, way across and approach)."""
+    groups: list[list[PieceResult]] = []
+    for r in results:
+        if groups and groups[-1][-1].label == r.label:
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    return groups
+
+
+def _transit_summary(parts: list[PieceResult]) -> dict:
+    """One transit from its pieces (each from rest to rest): times and counts added, peaks the
+    largest, the certificates combined."""
+    timings = [_timing_summary(r) for r in parts]
+    total = lambda key: sum(x[key] for x in timings)  # noqa: E731
+    peaks = {k: max(x["peak_ratio"][k] for x in timings) for k in timings[0]["peak_ratio"]}
+    counts: dict = {}
+    for x in timings:
+        for k, n in x["violation_counts"].items():
+            counts[k] = counts.get(k, 0) + n
+    return {"id": parts[0].label, "pieces": len(parts), "knots": total("knots") - len(parts) + 1,
+            "planned_time_s": round(total("planned_time_s"), 6), "initial_time_s": round(total("initial_time_s"), 6),
+            "time_s": round(total("time_s"), 6), "timing": ", ".join(sorted({x["timing"] for x in timings})),
+            "peak_ratio": peaks,
+            "certificate": combined([r.certificate for r in parts], 0.0, sum(r.planned_time for r in parts)).summary(),
+            "samples": total("samples") - len(parts) + 1, "violations": total("violations"),
+            "violation_counts": counts, "first_violations": [v for x in timings for v in x["first_violations"]][:5],
+            "max_tcp_speed_mm_s": round(1e3 * max(r.verification.max_tcp_speed for r in parts), 3)}
 
 
 def _timeline_summary(check: TimelineCheck) -> dict:
@@ -388,8 +425,10 @@ def _artefact(cell: Cell, plan: TrajectoryArtefact, results: list[PieceResult], 
         s = r.verification.samples
         first = 1 if r.piece.joined else 0
         m = len(r.t)
-        for name, value in (("t", offset + r.t), ("q", r.q), ("qd", spline.evaluate(r.t, 1)),
-                            ("qdd", spline.evaluate(r.t, 2)), ("course", np.full(m, r.piece.course)),
+        qd, qdd = spline.evaluate(r.t, 1), spline.evaluate(r.t, 2)
+        qd[[0, -1]] = qdd[[0, -1]] = 0.0  # at rest at both ends, exactly (fp-post stops where a piece ends)
+        for name, value in (("t", offset + r.t), ("q", r.q), ("qd", qd),
+                            ("qdd", qdd), ("course", np.full(m, r.piece.course)),
                             ("task", r.task_index), ("branch", r.branch), ("frames", r.frames),
                             ("status", r.profile_status)):
             knots[name].append(value[first:])

@@ -22,6 +22,7 @@ from fpcell.io import Envelope, JointSeries, TrajectoryArtefact
 from fpcell.plan.config import PlanConfig, plan_config
 from fpcell.plan.course import CourseMotion, bottlenecks, layered, motion_limits, node_joints, unwrap_path
 from fpcell.plan.dp import plan as dp_plan, wrap_diff
+from fpcell.plan.ends import free_end_ranges
 from fpcell.plan.layered import Algorithm, LayeredGraph, MotionLimits, PlanResult
 from fpcell.plan.ply import PlyTransit, order_motions, plan_transits, sequence
 from fpcell.transit.config import transit_config
@@ -168,6 +169,7 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph
     its ends are chosen where the transits' retract and approach are free (``_solve``)."""
     limits = motion_limits(cell, cfg)
     stats = Stats(stages=[])
+    gcfg = graph_config(gsection, cell, GRAPH_SOURCE)
     lg = layered(cell, cfg, course.frames, course.q_R, course.status, grid, dims, steps, shared=True)
     lg, res = _solve(lg, course.status == Status.UNCHECKED, limits, cfg, cell, world, stats, course.frames,
                      clearance)
@@ -184,9 +186,8 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph
                      f"{cfg.algorithm.value} acceleration test on this lattice)")
     stats.stages.append(stage)
     if not res.feasible:
-        return None, _dead(course, res, _lift_note(stats, res, len(course.frames))), stats
+        return None, _dead(course, res, _lift_note(stats, res, cell, gcfg, course.frames, world, clearance)), stats
     stage_passed_test = stage["algorithm"] == cfg.algorithm.value
-    gcfg = graph_config(gsection, cell, GRAPH_SOURCE)
     res2 = res
     for r in cfg.refine:
         q_P = _positioner_path(cell, lg, res, limits)
@@ -252,17 +253,32 @@ def _dead(course: CourseGraph, res: PlanResult, note: str = "") -> CourseReport:
     return CourseReport(course.course_id, int(res.dead_layer or 0), binding + (f"; {note}" if note else ""))
 
 
-def _lift_note(stats: Stats, res: PlanResult, n: int) -> str:
-    """What a dead first or last layer lost to blocked lifts (``stats.lift_blocked``), or ""."""
+def _lift_note(stats: Stats, res: PlanResult, cell: Cell, gcfg, frames: np.ndarray, world,
+               clearance: Clearance | None) -> str:
+    """What a dead first or last layer lost to blocked lifts (``stats.lift_blocked``) and the
+    positioner values that would free it (``free_end_ranges``), or ""."""
+    n = len(frames)
     end = {0: "start", n - 1: "end"}.get(int(res.dead_layer or 0))
     counts = stats.lift_blocked.get(end) if end else None
-    if not counts:
+    if not counts or clearance is None:
         return ""
     what = "approach" if end == "start" else "retract"
     worst = max(counts, key=counts.get)
-    return (f"{sum(counts.values())} configurations at the course {end} dropped: their {what} is blocked "
-            f"(most often {worst}, {counts[worst]} times); widen the positioner's range_deg so the part can "
-            "turn away, or shorten transit.retract_mm")
+    note = (f"{sum(counts.values())} configurations at the course {end} dropped: their {what} is blocked "
+            f"(most often {worst}, {counts[worst]} times)")
+    free = free_end_ranges(cell, gcfg, frames[res.dead_layer], world, clearance.distance, clearance.step)
+    if free is None:
+        return note + ("; no positioner value over the axes' whole ranges frees it: shorten transit.retract_mm "
+                       "or change the head, the part's mounting or the cell layout")
+    span = ", ".join(f"{name} {_degrees(lo, hi)}" for name, lo, hi in free)
+    sampled = ", ".join(_degrees(lo, hi) for lo, hi in gcfg.axis_ranges)
+    return (note + f"; free {what}es exist with {span} (5° samples over the whole ranges; sampled now: "
+            f"{sampled}): set the positioner's range_deg to include them, or a finer step_deg")
+
+
+def _degrees(lo: float, hi: float) -> str:
+    """A range (rad) for messages: "−80…−60°", or "any" for an endless axis's."""
+    return f"{np.degrees(lo):.0f}…{np.degrees(hi):.0f}°" if np.isfinite([lo, hi]).all() else "any"
 
 
 def grid_steps(grid: np.ndarray, dims: tuple[int, ...]) -> np.ndarray:

@@ -3,7 +3,8 @@
 A program is a sequence of m points. Point 0 is the untimed approach (the robot is brought
 to the trajectory's start); every later point i is reached by one timed motion of duration
 ``dt[i]`` s. ``fine[i]`` marks an exact stop (trajectory start and end, every course start and
-end), otherwise the motion blends into the next. Process signals fire after arriving at a
+end, every point where the trajectory stands, e.g. the top of a transit's lift), otherwise the
+motion blends into the next. Process signals fire after arriving at a
 point (``events``). Points are cut into parts (modules / files) of at most
 ``max_motions`` motions, preferably at exact stops.
 """
@@ -76,12 +77,17 @@ def build_program(cell: Cell, art: TrajectoryArtefact, cfg: PostConfig, cartesia
 
 
 def _stops(art: TrajectoryArtefact) -> np.ndarray:
-    """Knot indices of the exact stops: first and last knot and each course's first and last."""
+    """Knot indices of the exact stops: first and last knot, each course's first and last, and
+    every knot where the trajectory stands (velocity and acceleration exactly 0: where fp-smooth
+    joins pieces timed from rest to rest, e.g. the top of a transit's lift)."""
     c = art.course
     edge = np.flatnonzero(np.diff(c) != 0)
     idx = {0, art.knots.n - 1}
     idx.update(int(i) for i in edge if c[i] >= 0)        # a course ends
     idx.update(int(i) + 1 for i in edge if c[i + 1] >= 0)  # a course starts
+    k = art.knots
+    if k.qd is not None and k.qdd is not None:
+        idx.update(np.flatnonzero((k.qd == 0).all(axis=1) & (k.qdd == 0).all(axis=1)).tolist())
     return np.array(sorted(idx))
 
 
