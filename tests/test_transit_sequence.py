@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from fpcell.motion.spline import fit_at_rest
 from fpcell.transit.config import Sequencing
 from fpcell.transit.sequence import sequence_courses, sequence_plies, tour_time, transit_costs
 
@@ -94,12 +95,23 @@ def test_costs_are_the_slowest_joint_plus_fixed():
     assert np.isinf(C[0, 0, 0, 1]) and np.isinf(C[1, 1, 1, 0])
 
 
-def test_costs_with_acceleration_are_rest_to_rest_profiles():
+def test_costs_with_acceleration_and_jerk_are_the_rest_to_rest_spline():
+    """The time at which fp-smooth's rest-to-rest spline of the move meets the tightest limit; the
+    spline at that time touches it (and no other limit is exceeded)."""
     start, end = np.zeros((2, 2, 1)), np.zeros((2, 2, 1))
-    end[0, 0] = [4.0]   # v = 2, a = 1: trapezoid 4/2 + 2/1 = 4 s
-    end[1, 0] = [1.0]   # triangle 2·sqrt(1/1) = 2 s
-    C = transit_costs(start, end, np.array([2.0]), acceleration=np.array([1.0]))
-    assert C[0, 0, 1, 0] == pytest.approx(4.0) and C[1, 0, 0, 0] == pytest.approx(2.0)
+    end[0, 0] = [9.0]   # v = 1, a = 9, j = 1000: velocity binds, 2.25·9/1 = 20.25 s
+    end[1, 0] = [1.0]   # v = 1: 2.25 s; a: sqrt(9·1/9) = 1 s; j: cbrt(54/1000) = 0.38 s
+    v, a, j = np.array([1.0]), np.array([9.0]), np.array([1000.0])
+    C = transit_costs(start, end, v, acceleration=a, jerk=j)
+    assert C[0, 0, 1, 0] == pytest.approx(20.25) and C[1, 0, 0, 0] == pytest.approx(2.25)
+    for d, limits in ((0.01, (10.0, 1.0, 1e6)), (1e-4, (10.0, 1e6, 1.0))):  # acceleration, then jerk binds
+        end[1, 0] = [d]
+        T = transit_costs(start, end, *[np.array([x]) for x in limits[:1]], acceleration=np.array([limits[1]]),
+                          jerk=np.array([limits[2]]))[1, 0, 0, 0]
+        spline = fit_at_rest(np.array([0.0, T]), np.array([[0.0], [d]]))
+        t = np.linspace(0.0, T, 20001)
+        peaks = [np.abs(spline.evaluate(t, k)).max() / lim for k, lim in zip((1, 2, 3), limits)]
+        assert max(peaks) == pytest.approx(1.0, rel=1e-3)
 
 
 @settings(max_examples=40, deadline=None)

@@ -62,7 +62,9 @@ def sequence(cell: Cell, options: list[tuple[CourseMotion | None, CourseMotion |
     start = np.where(endless, np.mod(start, 2 * np.pi), start)  # the estimate takes each axis mod one turn
     end = np.where(endless, np.mod(end, 2 * np.pi), end)
     velocity, acceleration = np.concatenate([r.velocity, p.velocity]), np.concatenate([r.acceleration, p.acceleration])
-    C = transit_costs(start, end, velocity, fixed=2 * cfg.retract / cfg.approach_speed, acceleration=acceleration)
+    jerk = np.concatenate([r.jerk, p.jerk])
+    C = transit_costs(start, end, velocity, fixed=2 * cfg.retract / cfg.approach_speed, acceleration=acceleration,
+                      jerk=jerk)
     C[np.isnan(C)] = np.inf
     given_reverse = np.array([forward is None for forward, _ in options])
     mode = cfg.sequencing

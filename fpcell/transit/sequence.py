@@ -3,9 +3,9 @@
 Course i laid in direction d (0 = as in the path, 1 = reversed) starts at configuration
 ``start[i, d]`` and ends at ``end[i, d]`` (J,) rad. The time between course (i, d) and the next
 (j, e) is estimated as ``C[i, d, j, e]`` = the slowest joint's |Δq|/v_max (or its rest-to-rest
-time under an acceleration limit) from end[i, d] to start[j, e], plus the fixed retract and
-approach time (``transit_costs``); any other (n, 2, n, 2) cost array, e.g. from planned and timed
-transits, works as well.
+time under acceleration and jerk limits, in the shape fp-smooth times a straight move in) from
+end[i, d] to start[j, e], plus the fixed retract and approach time (``transit_costs``); any other
+(n, 2, n, 2) cost array, e.g. from planned and timed transits, works as well.
 
 ``sequence_plies`` keeps the courses of each ply together and the plies in their given order (a
 ply boundary is where a program may pause). The sequencing mode (``Sequencing``) constrains the directions: GIVEN keeps the path's order and
@@ -43,18 +43,25 @@ class Sequence:
         return self.given_time - self.time
 
 
+# Peaks of the rest-to-rest spline fp-smooth fits through a straight move of d in time T
+# (``fit_at_rest`` through two knots: v, a and jerk 0 at both ends): velocity, acceleration and
+# jerk reach these multiples of d/T, d/T², d/T³.
+REST_SPLINE_PEAKS = (2.25, 9.0, 54.0)
+
+
 def transit_costs(start: np.ndarray, end: np.ndarray, velocity: np.ndarray, fixed: float = 0.0,
-                  acceleration: np.ndarray | None = None) -> np.ndarray:
+                  acceleration: np.ndarray | None = None, jerk: np.ndarray | None = None) -> np.ndarray:
     """Estimated times C (n, 2, n, 2) s from end[i, d] to start[j, e] (both (n, 2, J) rad): the
     slowest joint at ``velocity`` (J,) rad/s plus ``fixed`` s; the diagonal i = j is inf. With
-    ``acceleration`` (J,) rad/s², each joint's time is that of a rest-to-rest trapezoidal (or
-    triangular) profile instead: |Δq|/v + v/a, or 2·sqrt(|Δq|/a) when v is not reached."""
+    ``acceleration`` and ``jerk`` (J,) rad/s², rad/s³, each joint's time is the shortest T at
+    which the rest-to-rest spline of a straight move stays within all three limits
+    (``REST_SPLINE_PEAKS``): max(2.25·|Δq|/v, sqrt(9·|Δq|/a), cbrt(54·|Δq|/j))."""
     dq = np.abs(end[:, :, None, None, :] - start[None, None, :, :, :])
-    if acceleration is None:
+    if acceleration is None or jerk is None:
         t = dq / velocity
     else:
-        t = np.where(dq * acceleration >= velocity ** 2, dq / velocity + velocity / acceleration,
-                     2 * np.sqrt(dq / acceleration))
+        kv, ka, kj = REST_SPLINE_PEAKS
+        t = np.maximum(kv * dq / velocity, np.maximum(np.sqrt(ka * dq / acceleration), np.cbrt(kj * dq / jerk)))
     C = t.max(axis=-1) + fixed
     idx = np.arange(len(start))
     C[idx, :, idx, :] = np.inf
