@@ -1,9 +1,10 @@
 """Whole plies from path to a verified program, one ply per run (issue 16's target): by default
 the irb6700-mold plane plies at 0, 15, …, 90°, each through fp-path, fp-graph (lazy collision),
-fp-plan, fp-smooth and fp-post (RAPID, with its safety gate), as a user runs them.
+fp-plan, fp-smooth and fp-post (RAPID, with its safety gate), as a user runs them; with
+``--configured``, each ply of the cell's process.yaml instead.
 
     .venv/bin/python scripts/bench_plies.py [--cell irb6700-mold] [--angles 0,15,30,45,60,75,90]
-        [--method plane] [--dialect rapid] [--jobs 2] [--out build/bench-plies] [--json FILE]
+        [--method plane] [--configured] [--dialect rapid] [--jobs 2] [--out build/bench-plies] [--json FILE]
 
 Per ply: the exit code and last message of a stage that fails, else the cycle time of the
 program (the trajectory's total time), the number of courses and transits, and the wall time of
@@ -18,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
+
 BIN = Path(sys.executable).parent
 
 
@@ -29,20 +32,21 @@ def stage(*args: str) -> tuple[int, float, str]:
     return r.returncode, time.perf_counter() - t0, lines[-1] if lines else ""
 
 
-def ply(cell: str, name: str, method: str, angle: float, dialect: str, jobs: int, out: Path) -> dict:
+def ply(cell: str, name: str, spec: str, dialect: str, jobs: int, out: Path) -> dict:
+    """One ply, ``spec`` its path.plies item in YAML flow style."""
     out.mkdir(parents=True, exist_ok=True)
     shutil.rmtree(out / "program", ignore_errors=True)
     p, g, pl, tr = (str(out / f) for f in ("path.npz", "graph.npz", "plan.mcap", "traj.mcap"))
     j = ("--jobs", str(jobs))
     stages = {
         "fp-path": ("fp-path", "--cell", cell, "-o", p,
-                    "--set", f"path.plies=[{{name: {name}, method: {method}, angle_deg: {angle}}}]"),
+                    "--set", f"path.plies=[{spec}]"),
         "fp-graph": ("fp-graph", p, "--cell", cell, "-o", g, "--set", "graph.collision=lazy", *j),
         "fp-plan": ("fp-plan", g, "-o", pl, *j),
         "fp-smooth": ("fp-smooth", pl, "-o", tr, *j),
         "fp-post": ("fp-post", tr, "--dialect", dialect, "-o", str(out / "program")),
     }
-    row = {"ply": name, "angle_deg": angle, "times_s": {}}
+    row = {"ply": name, "spec": spec, "times_s": {}}
     for label, args in stages.items():
         code, dt, last = stage(*args)
         row["times_s"][label] = round(dt, 1)
@@ -60,15 +64,23 @@ def main() -> None:
     ap.add_argument("--cell", default="irb6700-mold")
     ap.add_argument("--angles", default="0,15,30,45,60,75,90")
     ap.add_argument("--method", default="plane")
+    ap.add_argument("--configured", action="store_true", help="the plies of the cell's process.yaml")
     ap.add_argument("--dialect", default="rapid", choices=("rapid", "krl"))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="build/bench-plies")
     ap.add_argument("--json")
     a = ap.parse_args()
+    if a.configured:
+        from fpcell.cell.model import load_cell
+        from fpcell.config import stage_section
+        plies = stage_section("path", None, load_cell(a.cell))[0]["plies"]
+        specs = [(p["name"], yaml.safe_dump(p, default_flow_style=True, width=1000).strip()) for p in plies]
+    else:
+        specs = [(f"p{angle:g}", f"{{name: p{angle:g}, method: {a.method}, angle_deg: {angle:g}}}")
+                 for angle in (float(x) for x in a.angles.split(","))]
     rows = []
-    for angle in (float(x) for x in a.angles.split(",")):
-        name = f"p{angle:g}"
-        row = ply(a.cell, name, a.method, angle, a.dialect, a.jobs, Path(a.out) / name)
+    for name, spec in specs:
+        row = ply(a.cell, name, spec, a.dialect, a.jobs, Path(a.out) / name.replace("/", "_"))
         rows.append(row)
         t = row["times_s"]
         plan = t.get("fp-graph", 0) + t.get("fp-plan", 0)
@@ -78,7 +90,8 @@ def main() -> None:
             print(f"{name}: {row['courses']} courses, {row['transits']} transits, cycle {row['cycle_s']} s, "
                   f"time to plan {plan:.0f} s, stages {t}", flush=True)
     ok = sum("failed" not in r for r in rows)
-    print(f"\n{a.cell}, {a.method} plies: {ok} of {len(rows)} reach a verified {a.dialect} program")
+    kind = "configured" if a.configured else a.method
+    print(f"\n{a.cell}, {kind} plies: {ok} of {len(rows)} reach a verified {a.dialect} program")
     print("| ply | result | cycle s | courses | time to plan s | path | graph | plan | smooth | post |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
