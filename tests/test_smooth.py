@@ -177,3 +177,31 @@ def test_fp_smooth_bad_input(planar_plan, tmp_path):
     r = invoke(fp_smooth, d / "plan.mcap", "-o", tmp_path / "x.mcap", "--set", "smooth.positioner_profile.method=cubic")
     assert r.exit_code == 2 and "smooth.positioner_profile.method" in r.output
     assert not (tmp_path / "x.mcap").exists()
+
+
+def test_transit_shortcut_keeps_free_straight_moves():
+    """A detour through free space is cut to one straight joint move; every kept move is free."""
+    from fpcell.cell.collision import CollisionWorld
+    from fpcell.motion.pipeline import SHORTCUT_STEP, _shortcut
+    from fpcell.transit.joints import interpolate
+
+    cell = load_cell("kr210-liner")
+    world = CollisionWorld(cell)
+    rng = np.random.default_rng(5)
+
+    def free(a, b):
+        line = interpolate(a, b, SHORTCUT_STEP)
+        return not world.check(line[:, :6], line[:, 6:], include_head_part=True, include_positioner=True).collides.any()
+
+    for start in np.hstack([cell.robot.limits.sample(rng, 200), cell.positioner.limits.sample(rng, 200)]):
+        detour = start + np.radians([[0] * 7, [10, 0, 0, 30, 0, 0, 0], [20, 0, 0, 0, 0, 0, 0]])
+        if free(detour[0], detour[1]) and free(detour[1], detour[2]) and free(detour[0], detour[2]):
+            break
+    else:
+        pytest.fail("no free detour among the samples")
+    assert _shortcut(cell, world, detour).tolist() == [0, 2]
+    q = np.vstack([cell.robot.limits.sample(rng, 8).T, cell.positioner.limits.sample(rng, 8).T]).T
+    keep = _shortcut(cell, world, q)
+    assert keep[0] == 0 and keep[-1] == len(q) - 1 and (np.diff(keep) > 0).all()
+    for a, b in zip(keep[:-1], keep[1:]):
+        assert b == a + 1 or free(q[a], q[b])  # a shortcut is free; a kept step is the path's own

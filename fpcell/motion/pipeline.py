@@ -36,12 +36,15 @@ from fpcell.motion.spline import fit_at_rest
 from fpcell.motion.timing import JointLimits, TimingResult, joint_limits, retime, slowed
 from fpcell.motion.verification import TimelineCheck, Verification, tcp_in_part, verify_course, verify_timeline
 from fpcell.plan.config import plan_config
+from fpcell.transit.joints import interpolate
 
 KIND = "traj"
 SCHEMA = (1, 0)
 PLAN_KIND, PLAN_MAJOR = "plan", 1
 PLAN_SOURCE = "plan artefact config"  # how errors name the plan and graph sections recorded in the plan
 PLAN_FIELDS = ("T_part_task", "tcp_speed_max", "branch")
+SHORT_PIECE = 12  # intervals: a piece this short is timed with one basis coefficient per interval
+SHORTCUT_STEP = np.radians(0.5)  # rad: joint step of the collision checks of a transit's shortcuts
 REPAIR_ROUNDS = 6       # retimings that stretch too fast intervals or add knots to colliding ones
 STRETCH_MARGIN = 1e-3   # relative extra stretch of such an interval
 SLOW_MARGIN = 0.02      # relative extra slowing of a whole piece (the 1 ms samples fall elsewhere on the path)
@@ -131,13 +134,16 @@ def retime_piece(q: np.ndarray, chords: np.ndarray, caps: np.ndarray, limits: Jo
 
     The jerk term is normalised (each joint divided by its jerk limit, so k_J is dimensionless);
     every interval is at least max(min_interval, chord / cap), chords (n − 1,) m, caps (n − 1,) m/s.
+    A piece of at most ``SHORT_PIECE`` intervals (a lift, a transit's way across) gets a basis
+    coefficient per interval: the coarse basis would only scale its start uniformly.
     """
     scale = np.where(np.isfinite(limits.jerk), limits.jerk, 1.0)
     scaled = JointLimits(limits.velocity / scale, limits.acceleration / scale, limits.jerk / scale)
     floor = np.maximum(cfg.min_interval, chords / caps)
     h0 = np.maximum(interval_bounds(q, chords, caps, limits.velocity), floor)
+    spacing = cfg.basis_spacing if len(h0) > SHORT_PIECE else (1,)  # a short piece: every interval free
     return retime(q / scale, scaled, h0, k_T=cfg.time_weight, k_J=cfg.jerk_weight, min_interval=floor,
-                  spacing=cfg.basis_spacing, zero_end_acceleration=True)
+                  spacing=spacing, zero_end_acceleration=True)
 
 
 def smooth_piece(cell: Cell, cfg: SmoothConfig, gcfg, world, plan: TrajectoryArtefact, piece: Piece,
@@ -174,6 +180,10 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
         q_P[[0, -1]] = q[[0, -1], n_r:]  # the planned ends: where the transits start and end
         res = apply_profile(cell, gcfg, world if cfg.collision else None, frames, q, int(branch[0]), q_P)
         q, status, departure = res.q, res.kept, res.departure
+    if not on_path and np.isinf(caps).all() and world is not None and cfg.collision:
+        keep = _shortcut(cell, world, q)  # a transit's way across: fewer knots, a shorter and faster motion
+        q, frames, t, status, task, branch = (x[keep] for x in (q, frames, t, status, task, branch))
+        caps = np.full(len(keep) - 1, np.inf)
     limits = joint_limits(cell)
     path_tol, angle_tol = (cfg.path_tolerance, cfg.angle_tolerance) if on_path else (np.inf, np.inf)
     stretch = np.ones(len(caps))  # per interval: how much slower than its cap its chord is timed
@@ -229,6 +239,23 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
     certificate = certify(check.samples, timing.t, q, chords, caps, limits, cell.joint_names, planned)
     return PieceResult(label, piece, timing.t, q, method, status, task, frames, branch, departure, timing, check,
                        planned, certificate)
+
+
+def _shortcut(cell: Cell, world, q: np.ndarray) -> np.ndarray:
+    """Indices of the knots of q (n, J) kept when each knot is joined by a straight joint motion to
+    the farthest later one it reaches without collision (checked every ``SHORTCUT_STEP`` in every
+    joint, every collision group): first and last always."""
+    n_r = len(cell.robot.limits.names)
+    keep, i = [0], 0
+    while i < len(q) - 1:
+        for j in range(len(q) - 1, i, -1):
+            line = interpolate(q[i], q[j], SHORTCUT_STEP)
+            if j == i + 1 or not world.check(line[:, :n_r], line[:, n_r:], include_head_part=True,
+                                             include_positioner=True).collides.any():
+                break
+        keep.append(j)
+        i = j
+    return np.array(keep)
 
 
 def _middle_knots(cell, gcfg, world, frames, q, branch, intervals, on_path: bool):
