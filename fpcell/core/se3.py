@@ -6,6 +6,7 @@ Quaternion order is explicit in every function name: ``wxyz`` (ABB RAPID, python
 """
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 
 def make_T(R: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -155,8 +156,6 @@ def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[np.ndarray, np.ndarray
 def halfway(T_a: np.ndarray, T_b: np.ndarray) -> np.ndarray:
     """Poses (k, 4, 4) half way from T_a to T_b (k, 4, 4): origins averaged, the rotation turned
     half its relative angle (slerp at 1/2)."""
-    from scipy.spatial.transform import Rotation
-
     step = Rotation.from_matrix(np.swapaxes(T_a[:, :3, :3], 1, 2) @ T_b[:, :3, :3]).as_rotvec()
     mid = T_a.copy()
     mid[:, :3, :3] = T_a[:, :3, :3] @ Rotation.from_rotvec(0.5 * step).as_matrix()

@@ -26,8 +26,9 @@ def free_end_ranges(cell: Cell, gcfg: GraphConfig, frame: np.ndarray, world, dis
     axes = [np.arange(-np.pi, np.pi, SEARCH_STEP) if endless else
             np.linspace(lo, hi, int(np.ceil((hi - lo) / SEARCH_STEP - 1e-9)) + 1)
             for lo, hi, endless in zip(lim.lower, lim.upper, lim.endless)]
-    grid = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
-    nodes = evaluate(cell, dataclasses.replace(gcfg, collision="exact"), frame[None], grid, world)
+    search = dataclasses.replace(gcfg, axis_samples=tuple(axes), collision="exact")
+    grid = search.grid
+    nodes = evaluate(cell, search, frame[None], grid, world)
     k, b = np.nonzero(nodes.status[0] == Status.OK)
     if not k.size:
         return None
