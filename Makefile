@@ -63,13 +63,11 @@ bench: $(STAMP)
 
 cells: $(foreach c,$(CELLS),$(BUILD)/$(c)/$(if $(DIALECT_$(c)),post.txt,traj.mcap))
 
-# Per-cell pipeline, as far as the stages exist: load, check and summarise the cell. A check that
-# fails (exit 3) is shown in cell.txt and the chain runs on: kr210-liner's envelope still
-# self-collides inside its ranges (docs/cell-format.md); any other error stops.
+# Per-cell pipeline, as far as the stages exist: load, check and summarise the cell (a failing check stops).
 .SECONDEXPANSION:
 $(BUILD)/%/cell.txt: $(STAMP) $$(wildcard cells/$$*/*)
 	@mkdir -p $(@D)
-	$(BIN)/fp-info cells/$* --check > $@.tmp || [ $$? -eq 3 ]
+	$(BIN)/fp-info cells/$* --check > $@.tmp
 	mv $@.tmp $@
 
 $(BUILD)/%/path.npz: $(STAMP) $(BUILD)/%/cell.txt configs/default.yaml

@@ -21,12 +21,7 @@ def test_reference_cells_load_and_pass_checks(name):
     cell = load_cell(name)
     assert cell.name == name
     failed = [c for c in check_cell(cell) if not c.ok]
-    if name == "kr210-liner":  # its envelope is not fixed yet (docs/cell-format.md)
-        assert [c.name for c in failed] == ["self-collision"]
-        for pair in ("link_1/0 vs robot:link_2/0", "link_2/0 vs robot:link_4/0", "link_4/0 vs robot:link_6/0"):
-            assert f"robot:{pair} collide at " in failed[0].detail
-    else:
-        assert not failed, failed
+    assert not failed, failed
     lim = cell.robot.limits
     assert np.all(lim.velocity > 0) and np.all(lim.acceleration > 0) and np.all(lim.jerk > 0)
     assert cell.joint_names == lim.names + cell.positioner.limits.names

@@ -23,14 +23,10 @@ def test_cell_summary_and_checks():
     assert "check ok   self-collision" in r.output and "FAIL" not in r.output
 
 
-def test_kr210_envelope_self_collision_is_reported():
-    """The KR 210's envelope meets itself inside the ranges (its column at the zero pose, A2 = −5°;
-    the forearm folding onto the upper arm; the flange on the forearm): the check names the pairs
-    and fails with exit 3."""
+def test_kr210_envelope_passes_the_self_collision_check():
     r = run("kr210-liner", "--check")
-    assert r.exit_code == 3
-    assert "KUKA KR 210 R2700-2" in r.output and "check ok   IK round trip" in r.output
-    assert "check FAIL self-collision: robot:link_1/0 vs robot:link_2/0 collide at joint_a1 = 0°" in r.output
+    assert r.exit_code == 0, r.output
+    assert "KUKA KR 210 R2700-2" in r.output and "check ok   self-collision" in r.output and "FAIL" not in r.output
 
 
 def test_cell_json():

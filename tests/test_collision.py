@@ -182,11 +182,11 @@ def test_planted_sphere_collides_exactly_where_links_meet_it(worlds):
 def test_folded_arm_self_collides_and_home_is_free(worlds):
     world = worlds["kr210-liner"]
     folded = KR210_HOME.copy()
-    folded[2] = np.radians(165)  # A3 near its upper limit: the forearm folds onto the upper arm
+    folded[2], folded[4] = np.radians(150), np.radians(110)  # forearm folded back, wrist bent: head into the shoulder
     res = world.check(np.stack([KR210_HOME, folded]), np.zeros((2, 1)))
     assert res.collides.tolist() == [False, True]
     assert world.pair_groups[res.pair[1]] == "robot-self"
-    assert "link_2" in world.pair_names[res.pair[1]] and "link_4" in world.pair_names[res.pair[1]]
+    assert "link_1" in world.pair_names[res.pair[1]] and "head:" in world.pair_names[res.pair[1]]
 
 
 @pytest.mark.parametrize("name, keep", [

@@ -182,8 +182,8 @@ def test_fp_smooth_bad_input(planar_plan, tmp_path):
 def test_transit_shortcut_keeps_free_straight_moves():
     """A detour through free space is cut to one straight joint move; every kept move is free."""
     from fpcell.cell.collision import CollisionWorld
-    from fpcell.motion.pipeline import SHORTCUT_STEP, _shortcut
-    from fpcell.transit.joints import interpolate
+    from fpcell.motion.pipeline import SHORTCUT_STEP
+    from fpcell.transit.joints import interpolate, shortcut
 
     cell = load_cell("kr210-liner")
     world = CollisionWorld(cell)
@@ -199,9 +199,9 @@ def test_transit_shortcut_keeps_free_straight_moves():
             break
     else:
         pytest.fail("no free detour among the samples")
-    assert _shortcut(cell, world, detour).tolist() == [0, 2]
+    assert shortcut(world, 6, detour, SHORTCUT_STEP).tolist() == [0, 2]
     q = np.vstack([cell.robot.limits.sample(rng, 8).T, cell.positioner.limits.sample(rng, 8).T]).T
-    keep = _shortcut(cell, world, q)
+    keep = shortcut(world, 6, q, SHORTCUT_STEP)
     assert keep[0] == 0 and keep[-1] == len(q) - 1 and (np.diff(keep) > 0).all()
     for a, b in zip(keep[:-1], keep[1:]):
         assert b == a + 1 or free(q[a], q[b])  # a shortcut is free; a kept step is the path's own

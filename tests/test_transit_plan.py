@@ -23,6 +23,7 @@ from fpcell.transit.joints import branch_of, continue_ik, interpolate_path, tcp_
 from fpcell.transit.retract import approach, retract
 from fpcell.motion.timing import joint_limits
 from fpcell.transit.timing import time_transit
+from fpcell.transit.search import NoCellPath
 from fpcell.transit.transit import TransitPlanner
 from fpcell.transit.workspace import EMPTY, decompose
 
@@ -57,7 +58,8 @@ def setup():
     tcp = [tcp_pose(cell, q)[:3, 3] for q in (free.path[0], free.path[-1])]
     blocked_cell = with_box(cell, "planted", (0.4, 0.3, 0.16), (tcp[0] + tcp[1]) / 2 + [0, 0, 0.06])
     blocked_world = CollisionWorld(blocked_cell)
-    planner = TransitPlanner(blocked_cell, blocked_world, decompose(blocked_cell, q_P, cfg), cfg)
+    workspace_only = dataclasses.replace(cfg, joint_search_samples=0)  # the seed's search, not RRT-Connect first
+    planner = TransitPlanner(blocked_cell, blocked_world, decompose(blocked_cell, q_P, cfg), workspace_only)
     return dict(cell=cell, world=world, cfg=cfg, q_a=q_a, q_b=q_b, free=free, free_planner=free_planner, tcp=tcp,
                 blocked_cell=blocked_cell, blocked_world=blocked_world, planner=planner,
                 blocked=planner.plan(q_a, q_b, "ply/000", "ply/001"))
@@ -175,3 +177,31 @@ def test_timed_transit_is_rest_to_rest_within_limits_and_collision_free(setup):
     assert timing.duration == pytest.approx(timing.retract.duration + timing.path.duration + timing.approach.duration)
     samples = timing.path.evaluate(np.linspace(0.0, timing.path.duration, 4001))
     assert not world.check_exact(samples[:, :6], samples[:, 6:]).collides.any()
+
+
+def test_the_joint_space_search_comes_before_the_workspace_search(setup):
+    s = setup
+    assert s["blocked"].report.search == "workspace"
+    planner = TransitPlanner(s["blocked_cell"], s["blocked_world"], s["planner"].ws, s["cfg"])
+    t = planner.plan(s["q_a"], s["q_b"], "ply/000", "ply/001")
+    assert t.report.search == "joint space" and t.report.cells_visited == 0
+    assert np.allclose(t.q[0], s["q_a"]) and np.allclose(t.q[-1], s["q_b"])
+    assert not collides_anywhere(s["blocked_world"], t.q)
+    assert np.array_equal(t.q, planner.plan(s["q_a"], s["q_b"], "ply/000", "ply/001").q)  # seeded
+
+
+def test_a_transit_neither_search_finds_names_both(setup, monkeypatch):
+    s = setup
+
+    def no_cell_path(*args):
+        raise NoCellPath("no chain of free cells (planted)")
+    monkeypatch.setattr(s["planner"].search, "path", no_cell_path)
+    with pytest.raises(InfeasibleError, match=r"transit ply/000 → ply/001: the joint-space search found no way "
+                                              r"across in 0 samples .*, nor the workspace search: no chain of "
+                                              r"free cells \(planted\)"):
+        s["planner"].plan(s["q_a"], s["q_b"], "ply/000", "ply/001")
+
+
+def test_a_free_straight_joint_motion_is_the_way_across(setup):
+    t = setup["free"]
+    assert t.report.search == "straight" and len(t.path) == 2

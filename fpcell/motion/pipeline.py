@@ -36,7 +36,7 @@ from fpcell.motion.spline import fit_at_rest
 from fpcell.motion.timing import JointLimits, TimingResult, joint_limits, retime, slowed
 from fpcell.motion.verification import TimelineCheck, Verification, tcp_in_part, verify_course, verify_timeline
 from fpcell.plan.config import plan_config
-from fpcell.transit.joints import interpolate
+from fpcell.transit.joints import shortcut
 
 KIND = "traj"
 SCHEMA = (1, 0)
@@ -181,7 +181,7 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
         res = apply_profile(cell, gcfg, world if cfg.collision else None, frames, q, int(branch[0]), q_P)
         q, status, departure = res.q, res.kept, res.departure
     if not on_path and np.isinf(caps).all() and world is not None and cfg.collision:
-        keep = _shortcut(cell, world, q)  # a transit's way across: fewer knots, a shorter and faster motion
+        keep = shortcut(world, len(cell.robot.limits.names), q, SHORTCUT_STEP)  # a transit's way across: fewer knots, a shorter and faster motion
         q, frames, t, status, task, branch = (x[keep] for x in (q, frames, t, status, task, branch))
         caps = np.full(len(keep) - 1, np.inf)
     limits = joint_limits(cell)
@@ -239,23 +239,6 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
     certificate = certify(check.samples, timing.t, q, chords, caps, limits, cell.joint_names, planned)
     return PieceResult(label, piece, timing.t, q, method, status, task, frames, branch, departure, timing, check,
                        planned, certificate)
-
-
-def _shortcut(cell: Cell, world, q: np.ndarray) -> np.ndarray:
-    """Indices of the knots of q (n, J) kept when each knot is joined by a straight joint motion to
-    the farthest later one it reaches without collision (checked every ``SHORTCUT_STEP`` in every
-    joint, every collision group): first and last always."""
-    n_r = len(cell.robot.limits.names)
-    keep, i = [0], 0
-    while i < len(q) - 1:
-        for j in range(len(q) - 1, i, -1):
-            line = interpolate(q[i], q[j], SHORTCUT_STEP)
-            if j == i + 1 or not world.check(line[:, :n_r], line[:, n_r:], include_head_part=True,
-                                             include_positioner=True).collides.any():
-                break
-        keep.append(j)
-        i = j
-    return np.array(keep)
 
 
 def _middle_knots(cell, gcfg, world, frames, q, branch, intervals, on_path: bool):

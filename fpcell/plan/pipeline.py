@@ -381,7 +381,8 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
                             "given_order_estimate_s": round(seq.given_time, 6), "saved_s": round(seq.saved, 6)},
                "transits": [{"from": a, "to": b, "waypoints": int(len(tr.q)),
                              "tcp_length_m": round(tr.transit.report.tcp_length, 4),
-                             "replans": tr.transit.report.replans, "provisional_s": round(float(tr.dt.sum()), 6)}
+                             "replans": tr.transit.report.replans, "search": tr.transit.report.search,
+                             "provisional_s": round(float(tr.dt.sum()), 6)}
                             for a, b, tr in zip(ids[:-1], ids[1:], transits)]}
     else:
         motions = [pair[0] or pair[1] for pair in options]

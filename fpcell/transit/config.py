@@ -32,6 +32,7 @@ class TransitConfig:
     joint_step: float          # rad
     max_refine: int
     max_replans: int
+    joint_search_samples: int
     sequencing: Sequencing
     exact_max_courses: int
 
@@ -54,6 +55,7 @@ def transit_config(section: dict, source: str | SourceMap) -> TransitConfig:
         joint_step=float(np.radians(f.number("joint_step_deg", minimum=0.01, maximum=45))),
         max_refine=f.integer("max_refine", minimum=0, maximum=16),
         max_replans=f.integer("max_replans", minimum=0, maximum=1000),
+        joint_search_samples=f.integer("joint_search_samples", minimum=0, maximum=100_000),
         sequencing=Sequencing(f.string("sequencing", choices=tuple(s.value for s in Sequencing))),
         exact_max_courses=f.integer("exact_max_courses", minimum=1, maximum=16))  # the DP has 2^n states
     if cfg.max_cell < cfg.min_cell:

@@ -58,3 +58,20 @@ def interpolate_path(q: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray
         parts.append(dense)
         seg.append(np.full(len(dense), i))
     return np.concatenate(parts), np.concatenate(seg)
+
+
+def shortcut(world, n_r: int, q: np.ndarray, step: float) -> np.ndarray:
+    """Indices of the knots of the joint polyline q (n, J) kept when each knot is joined by a
+    straight joint motion to the farthest later one it reaches without collision in ``world``
+    (checked every ``step`` rad in every joint, every collision group; n_r robot joints first):
+    first and last always."""
+    keep, i = [0], 0
+    while i < len(q) - 1:
+        for j in range(len(q) - 1, i, -1):
+            line = interpolate(q[i], q[j], step)
+            if j == i + 1 or not world.check(line[:, :n_r], line[:, n_r:], include_head_part=True,
+                                             include_positioner=True).collides.any():
+                break
+        keep.append(j)
+        i = j
+    return np.array(keep)

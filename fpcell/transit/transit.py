@@ -1,9 +1,14 @@
 """Collision-free transit from one course's end to the next course's start (seed 001 §III.B–E).
 
 A transit is: retract (lift along the tool's −Z at the end of course a), a joint path from the
-retract point to the approach point, and the approach (down onto the start of course b). The joint
-path follows a TCP path through the empty cells of the workspace (``search``):
+retract point to the approach point, and the approach (down onto the start of course b). The way
+across is the first of:
 
+0. When the straight joint motion from the retract point to the approach point is free, that is the
+   way across (each joint straight from rest to rest: the fastest shape, and no search). Else the
+   way across is searched in joint space (``rrt``: RRT-Connect, ``joint_search_samples``) and
+   shortcut; e.g. where the wrist must turn half a turn clear of the part. Only when that finds
+   nothing does the workspace search run: a TCP path through the empty cells (``search``), then
 1. TCP positions: the shortcut cell path; orientation interpolated (slerp) from the retract pose to
    the approach pose and positioner axes linearly from course a's end to course b's start, both by
    the fraction of TCP path length.
@@ -30,8 +35,9 @@ from fpcell.cell.model import Cell
 from fpcell.core import se3
 from fpcell.core.errors import InfeasibleError
 from fpcell.transit.config import TransitConfig
-from fpcell.transit.joints import branch_of, continue_ik, interpolate, tcp_pose
+from fpcell.transit.joints import branch_of, continue_ik, interpolate, shortcut, tcp_pose
 from fpcell.transit.retract import approach, retract
+from fpcell.transit.rrt import rrt_connect
 from fpcell.transit.search import CellSearch, NoCellPath
 from fpcell.transit.workspace import Workspace
 
@@ -42,8 +48,9 @@ class TransitReport:
     shortcutting, joint waypoints of the path, TCP path length (m, from the waypoints' FK, retract
     and approach included), configurations collision-checked (nodes and dense samples), cells
     taken out of the free space, waypoints with a tilted tool, whether a middle point was used,
-    the IK branches at start and goal, and the duration estimate (s): retract and approach at the
-    approach speed plus each path segment at its slowest joint's full speed."""
+    the IK branches at start and goal, how the way across was found ("straight", "workspace" or
+    "joint space") and the duration estimate (s): retract and approach at the approach speed plus
+    each path segment at its slowest joint's full speed."""
 
     cells_visited: int
     cells_expanded: int
@@ -56,6 +63,7 @@ class TransitReport:
     tilted: int
     middle_point: bool
     branches: tuple[int, int]
+    search: str
     duration_estimate: float
 
 
@@ -126,32 +134,59 @@ class TransitPlanner:
             if hit is not None:
                 raise InfeasibleError(f"{label}: the {what} collides ({hit[1]}); reduce transit.retract_mm "
                                       "or check the course's configuration")
+        if self._segment_free(up[-1], down[0], run):
+            return self._transit(up, np.stack([up[-1], down[0]]), down, run, None, set(), 0, "straight")
+        path = self._joint_search(up[-1], down[0], run)
+        if path is not None:
+            return self._transit(up, path, down, run, None, set(), 0, "joint space")
         blocked: set[int] = set()
-        last = ""
+        failure = ""
         for _ in range(cfg.max_replans + 1):
             try:
                 cp = self.search.path(self._tcp(up[-1]), self._tcp(down[0]), blocked)
             except NoCellPath as e:
-                raise InfeasibleError(f"{label}: {e}" + (f" after {len(blocked)} cells were taken out of the "
-                                                         f"free space (last: {last})" if blocked else "")) from None
+                failure = f"{e}" + (f" after {len(blocked)} cells were taken out of the free space "
+                                    f"(last: {failure})" if blocked else "")
+                break
             try:
                 nodes = self._joint_path(cp.points, up[-1], down[0], run)
             except _Failure as f:
-                last = f"{f.reason} at {np.round(f.point, 3).tolist()} m"
+                failure = f"{f.reason} at {np.round(f.point, 3).tolist()} m"
                 blocked.add(self._leaf_to_block(f.point, cp.leaves, blocked))
                 continue
             path = np.stack([n.q for n in nodes])
-            q_all = np.vstack([up, path[1:], down[1:]])
-            report = TransitReport(
-                cells_visited=len(cp.leaves), cells_expanded=cp.expanded, tcp_points=len(cp.points),
-                waypoints=len(path), tcp_length=self._tcp_length(q_all), checks=run.checks,
-                replans=len(blocked), blocked=tuple(sorted(blocked)), tilted=sum(n.tilted for n in nodes),
-                middle_point=cp.middle_point, branches=(branch_of(self.cell.robot, up[-1, :self.n_R]),
-                                                        branch_of(self.cell.robot, down[0, :self.n_R])),
-                duration_estimate=2 * cfg.retract / cfg.approach_speed + self._segment_time(path))
-            return Transit(up, path, down, report)
-        raise InfeasibleError(f"{label}: no collision-free joint path after taking {len(blocked)} cells out of "
-                              f"the free space (transit.max_replans); last failure: {last}")
+            return self._transit(up, path, down, run, cp, blocked, sum(n.tilted for n in nodes), "workspace")
+        else:
+            failure = (f"no collision-free joint path after taking {len(blocked)} cells out of the free space "
+                       f"(transit.max_replans); last failure: {failure}")
+        raise InfeasibleError(f"{label}: the joint-space search found no way across in {cfg.joint_search_samples} "
+                              f"samples (transit.joint_search_samples), nor the workspace search: {failure}")
+
+    def _transit(self, up: np.ndarray, path: np.ndarray, down: np.ndarray, run: _Run, cp, blocked: set[int],
+                 tilted: int, search: str) -> Transit:
+        """The transit of the lifts and the way across ``path`` (k, J), found by ``search``
+        (with "workspace", its CellPath ``cp``)."""
+        q_all = np.vstack([up, path[1:], down[1:]])
+        report = TransitReport(
+            cells_visited=len(cp.leaves) if cp else 0, cells_expanded=cp.expanded if cp else 0,
+            tcp_points=len(cp.points) if cp else 0, waypoints=len(path), tcp_length=self._tcp_length(q_all),
+            checks=run.checks, replans=len(blocked), blocked=tuple(sorted(blocked)), tilted=tilted,
+            middle_point=bool(cp and cp.middle_point),
+            branches=(branch_of(self.cell.robot, up[-1, :self.n_R]), branch_of(self.cell.robot, down[0, :self.n_R])),
+            search=search,
+            duration_estimate=2 * self.cfg.retract / self.cfg.approach_speed + self._segment_time(path))
+        return Transit(up, path, down, report)
+
+    def _joint_search(self, q_a: np.ndarray, q_b: np.ndarray, run: _Run) -> np.ndarray | None:
+        """A shortcut collision-free joint polyline (k, J) from q_a to q_b by RRT-Connect, or None."""
+        cfg, robot, positioner = self.cfg, self.cell.robot.limits, self.cell.positioner.limits
+        if cfg.joint_search_samples == 0:
+            return None
+
+        path = rrt_connect(q_a, q_b, lambda p, q: self._segment_free(p, q, run), np.concatenate([robot.lower, positioner.lower]),
+                           np.concatenate([robot.upper, positioner.upper]),
+                           np.concatenate([robot.velocity, positioner.velocity]), cfg.joint_search_samples)
+        return None if path is None else path[shortcut(self.world, self.n_R, path, cfg.joint_step)]
 
     # ------------------------------------------------------------------ joint path
 
@@ -244,6 +279,10 @@ class TransitPlanner:
                 tilted = rotations is self.window
                 return _Node(p, s, q[free[0]], forward, tilted=tilted)
         return None
+
+    def _segment_free(self, q_a: np.ndarray, q_b: np.ndarray, run: _Run) -> bool:
+        """Whether the straight joint motion q_a → q_b (J,) is free, checked every joint_step."""
+        return self._first_collision(interpolate(q_a, q_b, self.cfg.joint_step), run) is None
 
     def _first_collision(self, q: np.ndarray, run: _Run) -> tuple[np.ndarray, str] | None:
         """The first colliding configuration of q (n, J) and its pair name, or None."""

@@ -13,11 +13,12 @@
     <axis xyz="0 0 -1"/>
     <limit lower="-3.2288591161895095" upper="3.2288591161895095" velocity="2.0383700334041777" effort="7290"/>
   </joint>
-  <!-- rotating column (frame at the height of axis 2, on axis 1) and shoulder around axis 2 -->
+  <!-- rotating column (frame at the height of axis 2, on axis 1; its top 0.245 m below axis 2, clear of the
+       upper arm at A2 = -5 deg) and shoulder around axis 2 -->
   <link name="link_1">
-    <collision name="column"><origin xyz="0 0 -0.295"/><geometry><cylinder radius="0.4" length="0.3"/></geometry></collision>
+    <collision name="column"><origin xyz="0 0 -0.345"/><geometry><cylinder radius="0.4" length="0.2"/></geometry></collision>
     <collision name="shoulder"><origin xyz="0.15 0 0"/><geometry><box size="0.7 0.6 0.5"/></geometry></collision>
-    <visual name="column"><origin xyz="0 0 -0.295"/><geometry><cylinder radius="0.4" length="0.3"/></geometry></visual>
+    <visual name="column"><origin xyz="0 0 -0.345"/><geometry><cylinder radius="0.4" length="0.2"/></geometry></visual>
     <visual name="shoulder"><origin xyz="0.15 0 0"/><geometry><box size="0.7 0.6 0.5"/></geometry></visual>
   </link>
   <joint name="joint_a2" type="revolute">
@@ -27,10 +28,11 @@
     <axis xyz="0 1 0"/>
     <limit lower="-2.443460952792061" upper="-0.08726646259971647" velocity="1.9451694513476803" effort="8910"/>
   </joint>
-  <!-- upper arm, axis 2 to axis 3 along x (1.15 m) -->
+  <!-- upper arm, axis 2 to axis 3 along x (1.15 m), beside the forearm plane (y < 0) so that the forearm
+       folds past it (A3 up to +168 deg) -->
   <link name="link_2">
-    <collision name="upper_arm"><origin xyz="0.625 0 0"/><geometry><box size="1.25 0.35 0.35"/></geometry></collision>
-    <visual name="upper_arm"><origin xyz="0.625 0 0"/><geometry><box size="1.25 0.35 0.35"/></geometry></visual>
+    <collision name="upper_arm"><origin xyz="0.625 -0.4 0"/><geometry><box size="1.25 0.35 0.35"/></geometry></collision>
+    <visual name="upper_arm"><origin xyz="0.625 -0.4 0"/><geometry><box size="1.25 0.35 0.35"/></geometry></visual>
   </link>
   <joint name="joint_a3" type="revolute">
     <parent link="link_2"/>
@@ -41,8 +43,8 @@
   </joint>
   <!-- elbow housing around axis 3 with the wrist motors behind it -->
   <link name="link_3">
-    <collision name="elbow"><origin xyz="-0.1 0 0.05"/><geometry><box size="0.7 0.4 0.5"/></geometry></collision>
-    <visual name="elbow"><origin xyz="-0.1 0 0.05"/><geometry><box size="0.7 0.4 0.5"/></geometry></visual>
+    <collision name="elbow"><origin xyz="-0.1 0 0.05"/><geometry><box size="0.7 0.46 0.5"/></geometry></collision>
+    <visual name="elbow"><origin xyz="-0.1 0 0.05"/><geometry><box size="0.7 0.46 0.5"/></geometry></visual>
   </link>
   <joint name="joint_a4" type="revolute">
     <parent link="link_3"/>
@@ -51,10 +53,11 @@
     <axis xyz="-1 0 0"/>
     <limit lower="-6.1086523819801535" upper="6.1086523819801535" velocity="3.12413936106985" effort="2274.3"/>
   </joint>
-  <!-- forearm tube along axis 4, from 0.3 m past the elbow to 0.12 m before the wrist centre -->
+  <!-- forearm tube along axis 4, from 0.42 m past the elbow to 0.25 m before the wrist centre (clear of the
+       flange at A5 = 125 deg) -->
   <link name="link_4">
-    <collision name="forearm"><origin xyz="0.7 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.14" length="0.8"/></geometry></collision>
-    <visual name="forearm"><origin xyz="0.7 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.14" length="0.8"/></geometry></visual>
+    <collision name="forearm"><origin xyz="0.695 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.14" length="0.55"/></geometry></collision>
+    <visual name="forearm"><origin xyz="0.695 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.14" length="0.55"/></geometry></visual>
   </link>
   <joint name="joint_a5" type="revolute">
     <parent link="link_4"/>
