@@ -28,7 +28,6 @@ from fpcell.transit.ends import configuration_at
 from fpcell.transit.sequence import sequence_courses, transit_costs
 from fpcell.transit.timing import time_transit
 from fpcell.transit.transit import TransitPlanner
-from fpcell.transit.workspace import decompose
 
 HOME = np.radians([0.0, -90.0, 90.0, 0.0, 45.0, 0.0])
 T_REVERSE = se3.make_T(se3.rot_z(np.pi), np.zeros(3))  # a task frame for the opposite direction
@@ -76,8 +75,9 @@ def main() -> None:
           f"({time.perf_counter() - t0:.1f} s)")
 
     q_P = np.median(np.concatenate([start, end]).reshape(-1, start.shape[-1])[:, 6:], axis=0)[None]
+    planner = TransitPlanner(cell, world, q_P, cfg)
     t0 = time.perf_counter()
-    ws = decompose(cell, q_P, cfg)
+    ws = planner.ws
     counts = ws.counts()
     print(f"decompose: {time.perf_counter() - t0:.2f} s, leaves {counts}, grid {ws.label.shape}, "
           f"{len(ws.indices) // 2} neighbour pairs")
@@ -93,7 +93,6 @@ def main() -> None:
               f"in {time.perf_counter() - t0:.2f} s")
     seq = sequence_courses(C, cfg.sequencing, exact_max=cfg.exact_max_courses)
 
-    planner = TransitPlanner(cell, world, ws, cfg)
     n = len(kept)
     chosen = [(a, int(ra), b, int(rb)) for a, b, ra, rb in
               zip(seq.order[:-1], seq.order[1:], seq.reverse[:-1], seq.reverse[1:])]

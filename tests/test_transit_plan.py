@@ -52,14 +52,14 @@ def setup():
     q_a = configuration_at(cell, world, task_frame(-0.5), grid, home, lift=1.2 * cfg.retract)
     q_b = configuration_at(cell, world, task_frame(0.5), grid, q_a, lift=1.2 * cfg.retract)
     q_P = np.vstack([q_a[6:], q_b[6:]])
-    free_planner = TransitPlanner(cell, world, decompose(cell, q_P, cfg), cfg)
+    free_planner = TransitPlanner(cell, world, q_P, cfg)
     free = free_planner.plan(q_a, q_b, "ply/000", "ply/001")
     # an obstacle hanging just above the part, across the straight line between the retract points
     tcp = [tcp_pose(cell, q)[:3, 3] for q in (free.path[0], free.path[-1])]
     blocked_cell = with_box(cell, "planted", (0.4, 0.3, 0.16), (tcp[0] + tcp[1]) / 2 + [0, 0, 0.06])
     blocked_world = CollisionWorld(blocked_cell)
     workspace_only = dataclasses.replace(cfg, joint_search_samples=0)  # the seed's search, not RRT-Connect first
-    planner = TransitPlanner(blocked_cell, blocked_world, decompose(blocked_cell, q_P, cfg), workspace_only)
+    planner = TransitPlanner(blocked_cell, blocked_world, q_P, workspace_only)
     return dict(cell=cell, world=world, cfg=cfg, q_a=q_a, q_b=q_b, free=free, free_planner=free_planner, tcp=tcp,
                 blocked_cell=blocked_cell, blocked_world=blocked_world, planner=planner,
                 blocked=planner.plan(q_a, q_b, "ply/000", "ply/001"))
@@ -131,7 +131,7 @@ def test_retract_and_approach_are_straight_in_the_part_frame_and_on_the_branch(s
 def test_an_impossible_approach_names_both_courses(setup):
     s = setup
     cell = with_box(s["cell"], "in_the_way", (0.06, 0.06, 0.06), s["tcp"][1])
-    planner = TransitPlanner(cell, CollisionWorld(cell), s["planner"].ws, s["cfg"])
+    planner = TransitPlanner(cell, CollisionWorld(cell), s["planner"].placements, s["cfg"])
     with pytest.raises(InfeasibleError, match=r"transit ply/000 → ply/001: the approach to ply/001 collides "
                                               r"\(.*environment:in_the_way\)"):
         planner.plan(s["q_a"], s["q_b"], "ply/000", "ply/001")
@@ -182,7 +182,7 @@ def test_timed_transit_is_rest_to_rest_within_limits_and_collision_free(setup):
 def test_the_joint_space_search_comes_before_the_workspace_search(setup):
     s = setup
     assert s["blocked"].report.search == "workspace"
-    planner = TransitPlanner(s["blocked_cell"], s["blocked_world"], s["planner"].ws, s["cfg"])
+    planner = TransitPlanner(s["blocked_cell"], s["blocked_world"], s["planner"].placements, s["cfg"])
     t = planner.plan(s["q_a"], s["q_b"], "ply/000", "ply/001")
     assert t.report.search == "joint space" and t.report.cells_visited == 0
     assert np.allclose(t.q[0], s["q_a"]) and np.allclose(t.q[-1], s["q_b"])

@@ -18,7 +18,6 @@ from fpcell.plan.course import CourseMotion
 from fpcell.transit.config import Sequencing, TransitConfig
 from fpcell.transit.sequence import Sequence, sequence_plies, transit_costs
 from fpcell.transit.transit import Transit, TransitPlanner
-from fpcell.transit.workspace import decompose
 
 PLACEMENT_STEP = np.radians(30.0)  # the workspace is decomposed with the positioner at the course ends, to this step
 
@@ -83,7 +82,7 @@ def plan_transits(cell: Cell, world, motions: list[CourseMotion], ids: list[str]
     ends = np.stack([q for m in motions for q in (m.q[0], m.q[-1])])[:, n_r:]
     ends = np.where(cell.positioner.limits.endless, np.mod(ends, 2 * np.pi), ends)
     placements = np.unique(np.round(ends / PLACEMENT_STEP) * PLACEMENT_STEP, axis=0)
-    planner = TransitPlanner(cell, world, decompose(cell, placements, cfg), cfg)
+    planner = TransitPlanner(cell, world, placements, cfg)
     velocity = np.concatenate([cell.robot.limits.velocity, cell.positioner.limits.velocity])
     out = []
     for k in range(len(motions) - 1):

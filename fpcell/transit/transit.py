@@ -26,6 +26,7 @@ Configurations are rows (J,) = robot joints (6) then positioner axes (nP), rad.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
@@ -39,7 +40,7 @@ from fpcell.transit.joints import branch_of, continue_ik, interpolate, shortcut,
 from fpcell.transit.retract import approach, retract
 from fpcell.transit.rrt import rrt_connect
 from fpcell.transit.search import CellSearch, NoCellPath
-from fpcell.transit.workspace import Workspace
+from fpcell.transit.workspace import Workspace, decompose
 
 
 @dataclass(frozen=True)
@@ -110,16 +111,24 @@ class _Run:
 
 
 class TransitPlanner:
-    """Plans transits in one cell and workspace decomposition (``workspace.decompose`` with the
-    positioner configurations the transits pass through)."""
+    """Plans transits in one cell. The workspace decomposition (``workspace.decompose`` with the
+    positioner configurations ``placements`` (s, nP) the transits pass through) is built when the
+    workspace search first needs it: most transits are straight or found in joint space."""
 
-    def __init__(self, cell: Cell, world: CollisionWorld, ws: Workspace, cfg: TransitConfig):
-        self.cell, self.world, self.ws, self.cfg = cell, world, ws, cfg
+    def __init__(self, cell: Cell, world: CollisionWorld, placements: np.ndarray, cfg: TransitConfig):
+        self.cell, self.world, self.placements, self.cfg = cell, world, placements, cfg
         self.n_R = cell.robot.chain.n_joints
         self.T_rbase_world = se3.inv(cell.T_world_robot)
         self.T_tcp_flange = se3.inv(cell.tool.T_flange_tcp)
-        self.search = CellSearch(ws, cfg, cell.T_world_robot[:3, :3] @ cell.robot.chain.axes[0])
         self.window = _window_rotations(cfg.orientation_window)
+
+    @cached_property
+    def ws(self) -> Workspace:
+        return decompose(self.cell, self.placements, self.cfg)
+
+    @cached_property
+    def search(self) -> CellSearch:
+        return CellSearch(self.ws, self.cfg, self.cell.T_world_robot[:3, :3] @ self.cell.robot.chain.axes[0])
 
     def plan(self, q_end: np.ndarray, q_start: np.ndarray, name_a: str = "a", name_b: str = "b") -> Transit:
         """The transit from configuration ``q_end`` (J,) at the end of course ``name_a`` to
