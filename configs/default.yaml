@@ -48,7 +48,7 @@ plan:                           # fp-plan: time-optimal motion by dynamic progra
   lazy_max_rounds: 50           # lazy collision: check the path, mark, re-plan, at most this often; integer [1, 10000]
   transits: true                # order the courses and join them by collision-free transits (transit section)
   course_gap_s: 1.0             # with transits: false, the courses are separate motions this far apart; (0, 3600] s
-  clearance_weight: 0.001       # among equal times, keep away from joint limits and singularities: each node costs this × the mean edge time × its margin cost (0..1), so a plan is at most this fraction slower than the time optimum; [0, 0.1]
+  clearance_weight: 0.001       # among equal times, keep away from joint limits, singularities and the part: each node costs this × the mean edge time × its margin cost (0..1), so a plan is at most this fraction slower than the time optimum; [0, 0.1]
 
 smooth:                         # fp-smooth: positioner-profile smoothing, jerk-limited retiming, dense check
   positioner_profile:           # the redundant axes' profile q_P(t) of each course (seed 000, end of §4.2.2)

@@ -128,3 +128,22 @@ def test_errors(positioner_urdf, positioner_chain):
     with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
         positioner_chain.fk(np.zeros((4, 2)))
 
+
+
+@pytest.mark.parametrize("which", ["kr6_r700_sixx", "positioner", "kr210-liner", "irb6700-mold"])
+def test_compiled_frames_match_the_numpy_reference(which, tmp_path, positioner_chain):
+    """The compiled kernel behind link_frames / fk against the vectorised Rodrigues reference,
+    revolute and prismatic joints, joint values well beyond ±π."""
+    if which == "positioner":
+        chain = positioner_chain
+    elif which == "kr6_r700_sixx":
+        chain = robot_chain(tmp_path, which)
+    else:
+        from fpcell.cell.model import load_cell
+        chain = load_cell(which).robot.chain
+    q = np.random.default_rng(7).uniform(-7, 7, (300, chain.n_joints))
+    R, p = chain.frames_numpy(q)
+    F = chain.link_frames(q)
+    np.testing.assert_allclose(F[..., :3, :3], R, atol=1e-13)
+    np.testing.assert_allclose(F[..., :3, 3], p, atol=1e-13)
+    np.testing.assert_allclose(chain.fk(q), F[:, -1] @ chain.T_tip, atol=1e-13)

@@ -265,3 +265,22 @@ def test_gap_kernel_equals_the_numpy_bounds(worlds, name):
     local = np.einsum("nji,npj->npi", R[:, part], t[:, a[at_part]] - t[:, part, None])
     expected[:, at_part] = world._sdf.lower_bound(local) - world._radius[a[at_part]]
     assert np.allclose(world._gaps(R, t, pairs), expected, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ("kr210-liner", "irb6700-mold"))
+def test_arm_part_clearance_is_a_lower_bound_of_the_fcl_distance(worlds, name):
+    """Against fcl's distance from every moving robot link to the part (head and roller left
+    out), at nodes with the head near the surface: never above it, 0 where a link meets the
+    part, and not far below it where the arm is clear."""
+    world = worlds[name]
+    q_R, q_P = task_like_nodes(world.cell, 150, np.random.default_rng(11))
+    clearance = world.arm_part_clearance(q_R, q_P)
+    R, t = world._poses(q_R, q_P)
+    links = [i for i, b in enumerate(world._bodies) if b.role == "robot" and b.carrier > 0]
+    exact = np.array([min(world._distance(R[k], t[k], i, world._part) for i in links) for k in range(len(q_R))])
+    assert len(q_R) > 100 and np.all(clearance >= 0)
+    assert np.all(clearance <= np.maximum(exact, 0.0) + 1e-9)
+    assert np.all(clearance[exact <= 0] == 0)
+    clear = exact > 0.05
+    assert clear.sum() > 20 and np.median(exact[clear] - clearance[clear]) < 0.1
+

@@ -59,6 +59,7 @@ from scipy import ndimage
 from fpcell.cam.mesh import load_part_mesh
 from fpcell.cell.model import Cell
 from fpcell.cell.shapes import Shape
+from fpcell.core import se3
 from fpcell.core.errors import ConfigError
 
 GROUPS = ("positioner", "head-part", "robot-environment", "robot-positioner", "robot-part", "robot-self")
@@ -67,6 +68,7 @@ CONTACT_TOL = 1e-3      # m: adjacent shapes closer than this at every sampled p
 ALLOW_LIST_POSES = 8    # random poses (besides the zero pose) for the allow-list
 SDF_CELL = 0.02         # m: voxel edge of the part distance grid (grown to stay under SDF_MAX_CELLS)
 SDF_MARGIN = 0.3        # m: the grid covers the part's box grown by this on every side
+CLEARANCE_CHUNK = 4096  # configurations per block of ``arm_part_clearance`` (bounds its memory)
 SDF_MAX_CELLS = 4_000_000
 MAX_SPLIT = 4           # at most this many covering spheres along each edge of a shape's box
 CHUNK = 1024            # nodes per vectorised batch (small enough for the temporaries to stay in cache)
@@ -130,6 +132,7 @@ class CollisionWorld:
         for i, b in enumerate(bodies):
             self._cover_c[i, :len(b.cover_r)], self._cover_r[i, :len(b.cover_r)] = b.cover_c, b.cover_r
         self._objects = [fcl.CollisionObject(b.geometry) for b in bodies]
+        self._arm_links = np.array([i for i, b in enumerate(bodies) if b.role == "robot" and b.carrier > 0], dtype=int)
         self._request = fcl.CollisionRequest()
         for i in np.flatnonzero(self._carrier == 0):
             _pose(self._objects[i], self._R_cb[i], self._t_cb[i])
@@ -223,6 +226,23 @@ class CollisionWorld:
         q_R, q_P = self._joints(q_R, q_P)
         mask = np.asarray(pairs, dtype=bool) & (self._joints_apart > 0)
         return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), {"robot-self", "positioner"}, True, mask)
+
+    def arm_part_clearance(self, q_R: np.ndarray, q_P: np.ndarray) -> np.ndarray:
+        """(N,) a lower bound (m, ≥ 0) of the distance from the robot's moving links (head and
+        roller left out: they work at the part) to the part's surface at configurations q_R (N, 6),
+        q_P (N, nP): each link's covering spheres against the part's surface distance bound."""
+        links, part, sdf, cell = self._arm_links, self._part, self._sdf, self.cell
+        spheres = (self._R_cb[links, None] @ self._cover_c[links][..., None])[..., 0] + self._t_cb[links, None]
+        out = np.empty(len(q_R))
+        for c in range(0, len(q_R), CLEARANCE_CHUNK):
+            F_R = cell.robot.chain.link_frames(q_R[c:c + CLEARANCE_CHUNK])  # robot base frame
+            Fp = cell.T_world_positioner @ cell.positioner.chain.link_frames(
+                q_P[c:c + CLEARANCE_CHUNK])[:, self._carrier[part] - self._nR]
+            T_robot_part = se3.inv(cell.T_world_robot) @ Fp @ se3.make_T(self._R_cb[part], self._t_cb[part])
+            _clearance_kernel(F_R, self._carrier[links], spheres, self._cover_r[links], T_robot_part[:, :3, :3],
+                              T_robot_part[:, :3, 3], sdf.origin, sdf.cell, sdf.shape, sdf.bound, sdf.centre, sdf.half,
+                              out[c:c + CLEARANCE_CHUNK])
+        return out
 
     def check_head_vs_part(self, T_part_flange, exact: bool = False) -> CollisionResult:
         """Head body vs part for flange poses T_part_flange (n, 4, 4) in the part frame — the
@@ -437,10 +457,7 @@ class CollisionWorld:
         """World poses of every body's box frame: rotations (N, S, 3, 3) and origins (N, S, 3).
         Robot bodies stay at the world origin when q_R is None (positioner-only pairs)."""
         n = len(q_P)
-        frames = np.tile(np.eye(4), (n, 1 + self._nR + self._nP, 1, 1))
-        if q_R is not None:
-            frames[:, 1:1 + self._nR] = self.cell.T_world_robot @ self.cell.robot.chain.link_frames(q_R)[:, 1:]
-        frames[:, 1 + self._nR:] = self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P)[:, 1:]
+        frames = self._carrier_frames(q_R, q_P)
         R = np.empty((n, len(self._bodies), 3, 3))
         t = np.empty((n, len(self._bodies), 3))
         R[:], t[:] = self._R_cb, self._t_cb
@@ -449,6 +466,15 @@ class CollisionWorld:
         R[:, m] = F[..., :3, :3] @ self._R_cb[m]
         t[:, m] = (F[..., :3, :3] @ self._t_cb[m, :, None])[..., 0] + F[..., :3, 3]
         return R, t
+
+    def _carrier_frames(self, q_R, q_P) -> np.ndarray:
+        """(N, 1 + nR + nP, 4, 4): the world, then the robot's and the positioner's moving link
+        frames in the world (robot frames at the world origin when q_R is None)."""
+        frames = np.tile(np.eye(4), (len(q_P), 1 + self._nR + self._nP, 1, 1))
+        if q_R is not None:
+            frames[:, 1:1 + self._nR] = self.cell.T_world_robot @ self.cell.robot.chain.link_frames(q_R)[:, 1:]
+        frames[:, 1 + self._nR:] = self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P)[:, 1:]
+        return frames
 
     def _run(self, poses, n: int, groups: set[str], filtered: bool, only=True) -> CollisionResult:
         """Evaluate the pairs of ``groups`` (and of the mask ``only``, (pairs,) bool) for n nodes in
@@ -684,6 +710,46 @@ def _gaps_kernel(R, t, kind, pa, pb, R_cb, t_cb, half, radius, part, origin, cel
                 if inside and bound[flat] > gap:
                     gap = bound[flat]
             out[i, p] = gap - radius[a]
+
+
+@njit(cache=True)
+def _clearance_kernel(F, carrier, spheres, radius, R_part, t_part, origin, cell, shape, bound, centre, half, out):
+    """``CollisionWorld.arm_part_clearance`` into out (n,): per node, the least over the links'
+    covering spheres (carrier index (L,) into the per-node stack of body carriers, whose robot
+    frames F (n, J+1, 4, 4) are in the robot base; centres (L, K, 3) in the carrier, radii (L, K),
+    padding −inf) of the part's surface distance bound (``_SurfaceDistance.lower_bound``) at the
+    centre, less the radius; the part's box frame R_part (n, 3, 3), t_part (n, 3) in the robot
+    base; at least 0."""
+    n, L, K = len(F), spheres.shape[0], spheres.shape[1]
+    w = np.empty(3)
+    local = np.empty(3)
+    for i in range(n):
+        best = np.inf
+        for l in range(L):
+            T = F[i, carrier[l]]
+            for k in range(K):
+                if radius[l, k] == -np.inf:
+                    continue
+                for a in range(3):
+                    w[a] = T[a, 0] * spheres[l, k, 0] + T[a, 1] * spheres[l, k, 1] + T[a, 2] * spheres[l, k, 2] \
+                        + T[a, 3] - t_part[i, a]
+                for a in range(3):
+                    local[a] = R_part[i, 0, a] * w[0] + R_part[i, 1, a] * w[1] + R_part[i, 2, a] * w[2]
+                g2 = 0.0
+                inside, flat = True, 0
+                for a in range(3):
+                    g = abs(local[a] - centre[a]) - half[a]
+                    g2 += g * g if g > 0 else 0.0
+                    v = int(np.floor((local[a] - origin[a]) / cell))
+                    inside &= 0 <= v < shape[a]
+                    flat = flat * shape[a] + (v if 0 <= v < shape[a] else 0)
+                d = np.sqrt(g2)
+                if inside and bound[flat] > d:
+                    d = bound[flat]
+                d -= radius[l, k]
+                if d < best:
+                    best = d
+        out[i] = max(best, 0.0)
 
 
 class _SurfaceDistance:

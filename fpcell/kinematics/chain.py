@@ -9,6 +9,7 @@ Joint values in rad (revolute) or m (prismatic).
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from fpcell.core import se3
 
@@ -98,10 +99,18 @@ class Chain:
         return np.concatenate([lin, ang], axis=2).transpose(0, 2, 1)
 
     def _frames(self, q, last_only: bool = False):
-        """Rotations (N, J+1, 3, 3) and origins (N, J+1, 3) of the moving frames (or only the last)."""
-        q = np.asarray(q, dtype=float)
-        if q.ndim != 2 or q.shape[1] != self.n_joints:
-            raise ValueError(f"q must have shape (N, {self.n_joints}), got {q.shape}")
+        """Rotations (N, J+1, 3, 3) and origins (N, J+1, 3) of the moving frames (or only the
+        last), by the compiled ``_frames_kernel``; ``frames_numpy`` is its reference."""
+        q = self._checked(q)
+        n, J = q.shape
+        R, p = np.empty((n, J + 1, 3, 3)), np.empty((n, J + 1, 3))
+        _frames_kernel(q, np.ascontiguousarray(self.T_fixed[:, :3, :3]), np.ascontiguousarray(self.T_fixed[:, :3, 3]),
+                       np.ascontiguousarray(self.axes), self._revolute, R, p)
+        return (R[:, -1], p[:, -1]) if last_only else (R, p)
+
+    def frames_numpy(self, q):
+        """The vectorised reference of ``_frames`` (rotations (N, J+1, 3, 3), origins (N, J+1, 3))."""
+        q = self._checked(q)
         n = q.shape[0]
         R_loc, p_loc = self._local(q)
         R = np.broadcast_to(np.eye(3), (n, 3, 3))
@@ -110,12 +119,15 @@ class Chain:
         for j in range(self.n_joints):
             p = p + np.einsum("nab,nb->na", R, p_loc[:, j])
             R = R @ R_loc[:, j]
-            if not last_only:
-                Rs.append(R)
-                ps.append(p)
-        if last_only:
-            return R, p
+            Rs.append(R)
+            ps.append(p)
         return np.stack(Rs, axis=1), np.stack(ps, axis=1)
+
+    def _checked(self, q) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if q.ndim != 2 or q.shape[1] != self.n_joints:
+            raise ValueError(f"q must have shape (N, {self.n_joints}), got {q.shape}")
+        return q
 
     def _local(self, q):
         """Rotations (N, J, 3, 3) and translations (N, J, 3) of each moving frame in the previous one."""
@@ -130,6 +142,39 @@ class Chain:
         R = R0 + np.sin(qr) * (R0 @ K) + (1.0 - np.cos(qr)) * (R0 @ K @ K)
         p = self.T_fixed[:, :3, 3] + qp * np.einsum("jab,jb->ja", R0, k)
         return R, p
+
+
+@njit(cache=True)
+def _frames_kernel(q, R0, p0, axes, revolute, R_out, p_out):
+    """Moving frames into R_out (N, J+1, 3, 3), p_out (N, J+1, 3) for joint values q (N, J): joint
+    j's frame in the previous one is R0[j]·exp(θK) (Rodrigues, K the axis' cross matrix) at
+    p0[j] for revolute joints, R0[j] at p0[j] + q·R0[j]·axis for prismatic ones."""
+    n, J = q.shape
+    R0K, R0KK, R0k = np.empty((J, 3, 3)), np.empty((J, 3, 3)), np.empty((J, 3))
+    for j in range(J):
+        x, y, z = axes[j]
+        K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+        R0K[j] = R0[j] @ K
+        R0KK[j] = R0K[j] @ K
+        R0k[j] = R0[j] @ axes[j]
+    local = np.empty((3, 3))
+    offset = np.empty(3)
+    for i in range(n):
+        R_out[i, 0] = np.eye(3)
+        p_out[i, 0] = 0.0
+        for j in range(J):
+            s = np.sin(q[i, j]) if revolute[j] else 0.0
+            c = 1.0 - np.cos(q[i, j]) if revolute[j] else 0.0
+            d = 0.0 if revolute[j] else q[i, j]
+            for a in range(3):
+                for b in range(3):
+                    local[a, b] = R0[j, a, b] + s * R0K[j, a, b] + c * R0KK[j, a, b]
+                offset[a] = p0[j, a] + d * R0k[j, a]
+            R, p = R_out[i, j], p_out[i, j]
+            for a in range(3):
+                p_out[i, j + 1, a] = p[a] + R[a, 0] * offset[0] + R[a, 1] * offset[1] + R[a, 2] * offset[2]
+                for b in range(3):
+                    R_out[i, j + 1, a, b] = R[a, 0] * local[0, b] + R[a, 1] * local[1, b] + R[a, 2] * local[2, b]
 
 
 def _ro(a) -> np.ndarray:

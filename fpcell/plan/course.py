@@ -65,15 +65,16 @@ def time_bounds(frames: np.ndarray, cfg: PlanConfig) -> tuple[np.ndarray, np.nda
 
 
 def layered(cell: Cell, cfg: PlanConfig, frames: np.ndarray, q_R: np.ndarray, status: np.ndarray,
-            grid: np.ndarray, dims: tuple[int, ...], steps: np.ndarray, shared: bool) -> LayeredGraph:
+            grid: np.ndarray, dims: tuple[int, ...], steps: np.ndarray, shared: bool, world=None) -> LayeredGraph:
     """The DP graph of one course.
 
     q_R (n, M, B, 6) rad, status (n, M, B); grid: positioner values shared (M, nP) or per task
     point (n, M, nP) on a lattice of ``dims`` with ``steps`` (nP,) rad. With a shared full-range
     grid the window is the largest step in lattice units, wrapping on full-turn endless axes; with
     per-point bands it is shifted by the band centres' change between layers. Each admissible
-    node costs ``cfg.clearance_weight`` × the mean t_min × its ``margin_cost``: the DP's time is
-    then at most that fraction (× n / (n − 1)) above the optimum.
+    node costs ``cfg.clearance_weight`` × the mean t_min × its ``margin_cost`` (with the arm's
+    clearance to the part when a CollisionWorld ``world`` is given): the DP's time is then at most
+    that fraction (× n / (n − 1)) above the optimum.
     """
     n, M, B, _ = q_R.shape
     g = np.broadcast_to(grid, (n,) + grid.shape) if grid.ndim == 2 else grid
@@ -98,7 +99,9 @@ def layered(cell: Cell, cfg: PlanConfig, frames: np.ndarray, q_R: np.ndarray, st
     node_cost = np.zeros(ok.shape)
     if cfg.clearance_weight > 0 and n > 1:
         nodes = np.nonzero(ok)
-        node_cost[nodes] = cfg.clearance_weight * t_min[1:].mean() * margin_cost(cell, q[nodes][:, :len(r.names)], fixed)
+        q_R, q_P = q[nodes][:, :len(r.names)], q[nodes][:, len(r.names):]
+        clearance = world.arm_part_clearance(q_R, q_P) if world is not None else None
+        node_cost[nodes] = cfg.clearance_weight * t_min[1:].mean() * margin_cost(cell, q_R, fixed, clearance)
     return LayeredGraph(q, ok, dims, lo, hi, wrap_axes, np.maximum(t_min, 1e-9), t_max, node_cost)
 
 

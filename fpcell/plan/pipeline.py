@@ -170,7 +170,7 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph
     limits = motion_limits(cell, cfg)
     stats = Stats(stages=[])
     gcfg = graph_config(gsection, cell, GRAPH_SOURCE)
-    lg = layered(cell, cfg, course.frames, course.q_R, course.status, grid, dims, steps, shared=True)
+    lg = layered(cell, cfg, course.frames, course.q_R, course.status, grid, dims, steps, shared=True, world=world)
     lg, res = _solve(lg, course.status == Status.UNCHECKED, limits, cfg, cell, world, stats, course.frames,
                      clearance)
     stage = {"step_deg": float(np.degrees(steps.min())), "nodes": int(lg.ok.size),
@@ -201,7 +201,7 @@ def plan_course(cell: Cell, cfg: PlanConfig, gsection: dict, course: CourseGraph
         outside = ~np.all((band >= lo) & (band <= hi), axis=2)
         status[outside] = Status.JOINT_LIMIT
         lg2 = layered(cell, cfg, course.frames, nodes.q_R, status, band, band_dims,
-                      np.full(len(dims), r.step), shared=False)
+                      np.full(len(dims), r.step), shared=False, world=world)
         lg2, res2 = _solve(lg2, status == Status.UNCHECKED, limits, cfg, cell, world, stats, course.frames,
                            clearance)
         stats.stages.append({"step_deg": float(np.degrees(r.step)), "band_deg": float(np.degrees(r.band)),
