@@ -177,3 +177,38 @@ def test_unplanned_courses_are_reported_before_transits(ply, monkeypatch):
     assert r.exit_code == 5, r.output
     assert "1 of 2 courses have no motion" in r.output and "helix+45/001: every path dies at task point 3 (window)" in r.output
     assert not (ply / "unplanned.mcap").exists()
+
+
+def test_a_way_across_whose_spline_strays_is_timed_segment_by_segment(ply, monkeypatch):
+    """Where the spline of a transit's way across fails its dense check (planted here: every way
+    across of more than one segment is marked colliding), fp-smooth times each straight joint
+    segment fp-plan checked from rest to rest: the motion is then exactly that joint path."""
+    import dataclasses
+
+    import fpcell.motion.pipeline as mp
+    from fpcell.config import stage_section
+
+    plan, digest, cell = mp.read_plan(ply / "plan.mcap")
+    caps = plan.point_data["tcp_speed_max"]
+    real = mp._attempt
+
+    def strays(cell, cfg, gcfg, world, plan, piece, label, method):
+        r = real(cell, cfg, gcfg, world, plan, piece, label, method)
+        if piece.course < 0 and np.isinf(caps[piece.index[1:]]).all() and len(piece.index) > 2:
+            r = dataclasses.replace(r, verification=dataclasses.replace(r.verification, counts={"collision": 1}))
+        return r
+
+    monkeypatch.setattr(mp, "_attempt", strays)
+    across = [p for p in mp.pieces(plan) if p.course < 0 and np.isinf(caps[p.index[1:]]).all()]
+    assert max(len(p.index) for p in across) > 2  # the liner's return transit: more than one straight segment
+    section, source = stage_section("smooth", None, cell, ())
+    art, results, _ = mp.build_trajectory(plan, digest, cell, section, source)
+    assert art.envelope.summary["violations"] == 0
+    segments = [r for r in results if r.piece.course < 0 and np.isinf(caps[r.piece.index[1:]]).all()]
+    assert len(segments) == sum(len(p.index) - 1 for p in across) and all(len(r.t) == 2 for r in segments)
+    for r in segments:
+        a, b = plan.knots.q[r.piece.index]
+        s = r.verification.samples
+        lam = (s.q - a) @ (b - a) / ((b - a) @ (b - a))
+        assert np.allclose(s.q, a + lam[:, None] * (b - a), atol=1e-9) and lam.min() >= -1e-9 and lam.max() <= 1 + 1e-9
+        assert np.allclose(s.qd[[0, -1]], 0, atol=1e-9)

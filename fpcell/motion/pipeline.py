@@ -147,17 +147,26 @@ def retime_piece(q: np.ndarray, chords: np.ndarray, caps: np.ndarray, limits: Jo
 
 
 def smooth_piece(cell: Cell, cfg: SmoothConfig, gcfg, world, plan: TrajectoryArtefact, piece: Piece,
-                 label: str) -> PieceResult:
-    """Smooth (courses), retime and verify one piece. If a course with the smoothed profile fails
-    the verification, it is retimed again on the planned profile."""
+                 label: str) -> list[PieceResult]:
+    """Smooth (courses), retime and verify one piece: one result, or several where the piece
+    was split. If a course with the smoothed profile fails the verification, it is retimed again
+    on the planned profile. A transit's way across that still fails (its spline strays from the
+    checked joint path into a collision) is timed again straight segment by straight segment,
+    each from rest to rest: the motion then is the joint path fp-plan checked."""
     methods = [cfg.profile_method] if piece.course >= 0 else ["none"]
     if methods[0] != "none":
         methods.append("none")
     for method in methods:
         result = _attempt(cell, cfg, gcfg, world, plan, piece, label, method)
         if not result.verification.violations:
-            break
-    return result
+            return [result]
+    across = piece.course < 0 and np.isinf(plan.point_data["tcp_speed_max"][piece.index[1:]]).all()
+    if across and len(piece.index) > 2:
+        segments = [_attempt(cell, cfg, gcfg, world, plan, Piece(piece.index[k:k + 2], -1, True), label, "none")
+                    for k in range(len(piece.index) - 1)]
+        if not any(r.verification.violations for r in segments):
+            return segments
+    return [result]
 
 
 def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
@@ -260,7 +269,7 @@ def _middle_knots(cell, gcfg, world, frames, q, branch, intervals, on_path: bool
 _WORKER: tuple = ()  # what every piece's smoothing reads, inherited by forked workers
 
 
-def _smooth_one(k: int) -> PieceResult:
+def _smooth_one(k: int) -> list[PieceResult]:
     cell, cfg, gcfg, world, plan, cut, labels = _WORKER
     return smooth_piece(cell, cfg, gcfg, world, plan, cut[k], labels[k])
 
@@ -290,13 +299,13 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     _WORKER = (cell, cfg, gcfg, world, plan, cut, labels)
     if jobs > 1:
         with worker_pool(jobs) as pool:
-            results = pool.map(_smooth_one, range(len(cut)), chunksize=1)
+            results = [r for rs in pool.map(_smooth_one, range(len(cut)), chunksize=1) for r in rs]
     else:
         results = []
         for k, label in enumerate(labels):
             if progress:
                 progress(f"{label} ({k + 1}/{len(cut)})")
-            results.append(_smooth_one(k))
+            results.extend(_smooth_one(k))
     _WORKER = ()
     timeline = _timeline(results, pcfg.course_gap)
     check = verify_timeline(cell, timeline, cfg.sample_period)
