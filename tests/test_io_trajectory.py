@@ -552,3 +552,48 @@ def test_stdin_errors_name_stdin(monkeypatch):
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"\x89MCAP0\r\nshort")))
     with pytest.raises(ArtefactError, match="^<stdin>: not a valid MCAP file"):
         read_trajectory("-", "plan", 1)
+
+
+def resaved(path, out, order: str, **writer_options) -> None:
+    """Copy an fpcell MCAP file record by record with the mcap library's own Writer, as other
+    tools re-save files: messages in ``order`` ("log time": sorted by log time, the trajectory
+    after the first JointState; "reversed"), with the writer's options (chunking, compression)."""
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        messages = [(channel.topic, message) for _, channel, message in reader.iter_messages()]
+        metadata = list(reader.iter_metadata())
+        attachments = list(reader.iter_attachments())
+    if order == "log time":
+        trajectory = [m for m in messages if m[0] == "/fpcell/trajectory"]
+        states = [m for m in messages if m[0] != "/fpcell/trajectory"]
+        messages = states[:1] + trajectory + states[1:]  # both at t = 0, the other way round
+    else:
+        messages = messages[::-1]
+    with open(out, "wb") as f:
+        writer = McapWriter(f, **writer_options)
+        writer.start(profile="ros2", library="another tool")
+        schema_ids = {s.id: writer.register_schema(s.name, s.encoding, s.data) for s in summary.schemas.values()}
+        channel_ids = {c.topic: writer.register_channel(c.topic, c.message_encoding, schema_ids[c.schema_id])
+                       for c in summary.channels.values()}
+        for topic, m in messages:
+            writer.add_message(channel_ids[topic], m.log_time, m.data, m.publish_time, m.sequence)
+        for a in attachments:
+            writer.add_attachment(a.create_time, a.log_time, a.name, a.media_type, a.data)
+        for m in metadata:
+            writer.add_metadata(m.name, m.metadata)
+        writer.finish()
+
+
+@pytest.mark.parametrize("order, options", [
+    ("log time", {}),  # chunked, zstd: the library's defaults
+    ("log time", {"use_chunking": False}),
+    ("reversed", {"compression": CompressionType.LZ4, "chunk_size": 4096}),
+    ("reversed", {"compression": CompressionType.NONE, "chunk_size": 1 << 20}),
+])
+def test_a_file_other_tools_resave_still_reads(tmp_path, order, options):
+    art = artefact(samples=series(300, dt=0.01, seed=3))
+    write_trajectory(tmp_path / "a.mcap", art)
+    resaved(tmp_path / "a.mcap", tmp_path / "b.mcap", order, **options)
+    assert (tmp_path / "b.mcap").read_bytes() != (tmp_path / "a.mcap").read_bytes()
+    assert_same_artefact(read_trajectory(tmp_path / "b.mcap", "plan", 1), art)

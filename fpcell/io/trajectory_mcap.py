@@ -424,7 +424,7 @@ def _knots(points: list, arrays: dict[str, np.ndarray], J: int, name: str) -> Jo
 
 def _samples(records: list[np.ndarray], channel_id: int, joint_names: tuple[str, ...], arrays, name: str):
     """Dense samples from JointState message records (arrays of whole MCAP Message records,
-    parsed in bulk) and the exact times (and qdd) in `arrays`."""
+    parsed in bulk; taken in stamp order) and the exact times (and qdd) in `arrays`."""
     t = arrays["samples.t"]
     count = sum(len(r) for r in records)
     if count != len(t):
@@ -446,8 +446,11 @@ def _samples(records: list[np.ndarray], channel_id: int, joint_names: tuple[str,
         if not (records[:, start:stop] == template[start:stop]).all():
             raise _bad(name, f"messages on {JOINT_STATES_TOPIC} are not JointStates of {TRAJECTORY_TOPIC}'s joints")
     fields = records.view(dtype)[:, 0]
+    stamps = fields["sec"].astype(np.int64) * _NS + fields["nanosec"]
+    order = np.argsort(stamps, kind="stable")  # a file re-saved by other tools may hold them in another order
+    fields, stamps = fields[order], stamps[order]
     samples = JointSeries(t, fields["position"], fields["velocity"] if "velocity" in dtype.names else None, arrays.get("samples.qdd"))
-    _check_stamps(fields["sec"].astype(np.int64) * _NS + fields["nanosec"], t, "sample", name)
+    _check_stamps(stamps, t, "sample", name)
     return samples
 
 
@@ -458,9 +461,12 @@ def _scan(data: bytes, name: str):
 
 def _scan_with_states(data: bytes, name: str):
     """All schemas, channels (by id), metadata, attachments and messages of MCAP bytes, but the
-    JointState messages: the arrays (n, size) uint8 of their whole records, one per chunk.
+    JointState messages: arrays (n, size) uint8 of their whole records, in file order.
 
-    Chunks are CRC checked; message indexes and the summary section are skipped.
+    Any valid layout reads: messages in chunks (CRC checked, any compression the mcap library
+    decodes) or in the data section, in any order. A run of JointState records of one size up
+    to a section's end, as fpcell writes them, is taken in one piece; message indexes and the
+    summary section are skipped.
     """
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
@@ -468,12 +474,14 @@ def _scan_with_states(data: bytes, name: str):
     attachments: list[tuple[str, bytes]] = []
     messages: list[Message] = []
     state_records: list[np.ndarray] = []
+    found = (schemas, channels, messages, state_records)
     try:
         magic = len(MCAP0_MAGIC)
         if len(data) < 2 * magic or data[:magic] != MCAP0_MAGIC or data[-magic:] != MCAP0_MAGIC:
             raise ValueError("no MCAP magic at the start and end")
         opcode = None
-        for opcode, start, body in _records(memoryview(data)[: len(data) - magic], magic):
+        top = memoryview(data)[: len(data) - magic]
+        for opcode, start, body in _records(top, magic):
             if opcode == Opcode.METADATA:
                 record = Metadata.read(_stream(body))
                 metadata.append((record.name, record.metadata))
@@ -482,30 +490,46 @@ def _scan_with_states(data: bytes, name: str):
                 attachments.append((record.name, record.data))
             elif opcode == Opcode.CHUNK:
                 stream, size = get_chunk_data_stream(Chunk.read(_stream(body)), validate_crc=True)
-                chunk = stream.read(size)
-                for opcode, start, body in _records(memoryview(chunk), 0):
-                    if opcode == Opcode.SCHEMA:
-                        schema = Schema.read(_stream(body))
-                        schemas[schema.id] = schema
-                    elif opcode == Opcode.CHANNEL:
-                        channel = Channel.read(_stream(body))
-                        channels[channel.id] = channel
-                    elif opcode == Opcode.MESSAGE:
-                        channel = channels.get(struct.unpack_from("<H", body)[0])
-                        if channel is not None and channel.topic == JOINT_STATES_TOPIC:
-                            # fpcell writes the JointStates last in a chunk, all of one size
-                            record_size = 9 + len(body)
-                            if (len(chunk) - start) % record_size:
-                                raise ValueError(f"records of other sizes follow a message on {JOINT_STATES_TOPIC}")
-                            state_records.append(np.frombuffer(chunk, np.uint8, offset=start).reshape(-1, record_size))
-                            break
-                        messages.append(Message.read(_stream(body), len(body)))
+                chunk = memoryview(stream.read(size))
+                for record in _records(chunk, 0):
+                    if _message_records(chunk, record, found) == "rest":
+                        break
+            else:
+                _message_records(top, (opcode, start, body), found)
         if opcode != Opcode.FOOTER:
             raise ValueError("the last record is not a footer")
     except Exception as exc:  # the MCAP parser raises many types on bad bytes
         reason = str(exc) or type(exc).__name__
         raise ArtefactError(f"{name}: not a valid MCAP file (truncated or corrupt): {reason}") from None
     return schemas, channels, metadata, attachments, messages, state_records
+
+
+def _message_records(section: memoryview, record, found) -> str | None:
+    """File a schema, channel or message record (opcode, offset, body) of ``section`` into
+    ``found`` = (schemas, channels, messages, state records); "rest" when the JointState record
+    at the offset starts a run of like records to the section's end, all filed."""
+    schemas, channels, messages, state_records = found
+    opcode, start, body = record
+    if opcode == Opcode.SCHEMA:
+        schema = Schema.read(_stream(body))
+        schemas[schema.id] = schema
+    elif opcode == Opcode.CHANNEL:
+        channel = Channel.read(_stream(body))
+        channels[channel.id] = channel
+    elif opcode == Opcode.MESSAGE:
+        channel = channels.get(struct.unpack_from("<H", body)[0])
+        if channel is None or channel.topic != JOINT_STATES_TOPIC:
+            messages.append(Message.read(_stream(body), len(body)))
+            return None
+        size = 9 + len(body)
+        rest = len(section) - start
+        if rest % size == 0 and rest > size:
+            run = np.frombuffer(section, np.uint8, offset=start, count=rest).reshape(-1, size)
+            if (run[:, :11] == run[0, :11]).all():  # opcode, length and channel id of every record
+                state_records.append(run)
+                return "rest"
+        state_records.append(np.frombuffer(section, np.uint8, offset=start, count=size).reshape(1, size))
+    return None
 
 
 def _records(data: memoryview, pos: int):
