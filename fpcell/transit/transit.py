@@ -148,6 +148,12 @@ class TransitPlanner:
         path = self._joint_search(up[-1], down[0], run)
         if path is not None:
             return self._transit(up, path, down, run, None, set(), 0, "joint space")
+        return self._workspace_search(up, down, run, label)
+
+    def _workspace_search(self, up: np.ndarray, down: np.ndarray, run: _Run, label: str) -> Transit:
+        """The transit whose way across follows a TCP path through the empty cells (steps 1–3 of
+        the module docstring); InfeasibleError when there is none, after the joint-space search."""
+        cfg = self.cfg
         blocked: set[int] = set()
         failure = ""
         for _ in range(cfg.max_replans + 1):
