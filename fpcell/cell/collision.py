@@ -457,7 +457,10 @@ class CollisionWorld:
         """World poses of every body's box frame: rotations (N, S, 3, 3) and origins (N, S, 3).
         Robot bodies stay at the world origin when q_R is None (positioner-only pairs)."""
         n = len(q_P)
-        frames = self._carrier_frames(q_R, q_P)
+        frames = np.tile(np.eye(4), (n, 1 + self._nR + self._nP, 1, 1))
+        if q_R is not None:
+            frames[:, 1:1 + self._nR] = self.cell.T_world_robot @ self.cell.robot.chain.link_frames(q_R)[:, 1:]
+        frames[:, 1 + self._nR:] = self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P)[:, 1:]
         R = np.empty((n, len(self._bodies), 3, 3))
         t = np.empty((n, len(self._bodies), 3))
         R[:], t[:] = self._R_cb, self._t_cb
@@ -466,15 +469,6 @@ class CollisionWorld:
         R[:, m] = F[..., :3, :3] @ self._R_cb[m]
         t[:, m] = (F[..., :3, :3] @ self._t_cb[m, :, None])[..., 0] + F[..., :3, 3]
         return R, t
-
-    def _carrier_frames(self, q_R, q_P) -> np.ndarray:
-        """(N, 1 + nR + nP, 4, 4): the world, then the robot's and the positioner's moving link
-        frames in the world (robot frames at the world origin when q_R is None)."""
-        frames = np.tile(np.eye(4), (len(q_P), 1 + self._nR + self._nP, 1, 1))
-        if q_R is not None:
-            frames[:, 1:1 + self._nR] = self.cell.T_world_robot @ self.cell.robot.chain.link_frames(q_R)[:, 1:]
-        frames[:, 1 + self._nR:] = self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P)[:, 1:]
-        return frames
 
     def _run(self, poses, n: int, groups: set[str], filtered: bool, only=True) -> CollisionResult:
         """Evaluate the pairs of ``groups`` (and of the mask ``only``, (pairs,) bool) for n nodes in
@@ -715,11 +709,10 @@ def _gaps_kernel(R, t, kind, pa, pb, R_cb, t_cb, half, radius, part, origin, cel
 @njit(cache=True)
 def _clearance_kernel(F, carrier, spheres, radius, R_part, t_part, origin, cell, shape, bound, centre, half, out):
     """``CollisionWorld.arm_part_clearance`` into out (n,): per node, the least over the links'
-    covering spheres (carrier index (L,) into the per-node stack of body carriers, whose robot
-    frames F (n, J+1, 4, 4) are in the robot base; centres (L, K, 3) in the carrier, radii (L, K),
-    padding −inf) of the part's surface distance bound (``_SurfaceDistance.lower_bound``) at the
-    centre, less the radius; the part's box frame R_part (n, 3, 3), t_part (n, 3) in the robot
-    base; at least 0."""
+    covering spheres of the part's surface distance bound (``_SurfaceDistance.lower_bound``) at
+    the sphere's centre less its radius, at least 0. F (n, J+1, 4, 4): the robot's link frames in
+    its base; carrier (L,): each link's frame index into F; spheres (L, K, 3) in that frame, radii
+    (L, K) (padding −inf); the part's box frame R_part (n, 3, 3), t_part (n, 3) in the robot base."""
     n, L, K = len(F), spheres.shape[0], spheres.shape[1]
     w = np.empty(3)
     local = np.empty(3)
