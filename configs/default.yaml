@@ -118,5 +118,6 @@ transit:                        # transits between courses (seed 001 §III.D–E
   max_refine: 6                 # a colliding joint segment is split at its Cartesian midpoint this often; integer [0, 16]
   max_replans: 30               # cells taken out of the free space (arm collides) before a transit fails; integer [0, 1000]
   joint_search_samples: 2000    # then RRT-Connect in joint space gets this many random samples (0: none); integer [0, 100000]
+  home: null                    # HOME, where programs start and end: controller values (deg; mm for a linear axis), robot then positioner axes; null: the program starts at the first course
   sequencing: chosen            # given | same | alternate | chosen (order and direction of the courses)
   exact_max_courses: 12         # dynamic programming over subsets up to this many courses, heuristic above; integer [1, 16]

@@ -11,15 +11,20 @@ from click.testing import CliRunner
 from dependency_strings import dependency_strings
 from fpcell.cell.collision import CollisionWorld
 from fpcell.cell.model import load_cell
+from fpcell.cell.units import from_controller
 from fpcell.cli.graph import main as fp_graph
 from fpcell.cli.path import main as fp_path
 from fpcell.cli.plan import main as fp_plan
 from fpcell.cli.post import main as fp_post
 from fpcell.cli.smooth import main as fp_smooth
 from fpcell.io import read_trajectory
+from fpcell.post.rapid_reader import read_rapid
+from fpcell.post.text import external_slots
+from post_cases import files_of
 from fpcell.motion.timing import joint_limits
 
 COURSES = "graph.courses=[helix+45/000, helix+45/001]"
+NO_HOME = ("--set", "transit.home=null")  # the liner's two courses and the one transit between them alone
 
 
 def invoke(cmd, *args):
@@ -34,12 +39,12 @@ def ply(tmp_path_factory):
     invoke(fp_path, "--cell", "kr210-liner", "-o", d / "path.npz", "--set", "path.plies=[{name: helix+45, method: helix, angle_deg: 45.0}]")
     invoke(fp_graph, d / "path.npz", "--cell", "kr210-liner", "-o", d / "graph.npz", "--set", COURSES,
            "--set", "graph.collision=lazy", "--set", "graph.positioner=[{step_deg: 2.0}]")
-    invoke(fp_plan, d / "graph.npz", "-o", d / "plan.mcap", "--jobs", "2")
+    invoke(fp_plan, d / "graph.npz", "-o", d / "plan.mcap", "--jobs", "2", *NO_HOME)
     return d
 
 
 def test_plan_in_workers_equals_serial(ply, tmp_path):
-    invoke(fp_plan, ply / "graph.npz", "-o", tmp_path / "serial.mcap")
+    invoke(fp_plan, ply / "graph.npz", "-o", tmp_path / "serial.mcap", *NO_HOME)
     assert (tmp_path / "serial.mcap").read_bytes() == (ply / "plan.mcap").read_bytes()
 
 
@@ -121,7 +126,7 @@ def test_directions_chosen_when_the_graph_holds_both(ply, tmp_path):
     invoke(fp_graph, ply / "path.npz", "--cell", "kr210-liner", "-o", tmp_path / "graph.npz", "--set", COURSES,
            "--set", "graph.collision=lazy", "--set", "graph.positioner=[{step_deg: 2.0}]",
            "--set", "graph.directions=both")
-    invoke(fp_plan, tmp_path / "graph.npz", "-o", tmp_path / "plan.mcap", "--jobs", "2")
+    invoke(fp_plan, tmp_path / "graph.npz", "-o", tmp_path / "plan.mcap", "--jobs", "2", *NO_HOME)
     plan = read_trajectory(tmp_path / "plan.mcap", "plan", 1)
     forward = read_trajectory(ply / "plan.mcap", "plan", 1).envelope.summary["sequence"]
     seq = plan.envelope.summary["sequence"]
@@ -132,16 +137,17 @@ def test_directions_chosen_when_the_graph_holds_both(ply, tmp_path):
         assert (np.diff(task) < 0).all() if backwards else (np.diff(task) > 0).all()
     assert all(c["other_direction_time_s"] is not None for c in plan.envelope.summary["courses"])
     given = read_trajectory(ply / "plan.mcap", "plan", 1)
-    invoke(fp_plan, tmp_path / "graph.npz", "-o", tmp_path / "same.mcap", "--set", "transit.sequencing=same")
+    invoke(fp_plan, tmp_path / "graph.npz", "-o", tmp_path / "same.mcap", "--set", "transit.sequencing=same", *NO_HOME)
     assert read_trajectory(tmp_path / "same.mcap", "plan", 1).envelope.summary["sequence"]["mode"] == "same"
     assert given.envelope.summary["sequence"]["reversed"] == [False, False]
 
 
-def test_mold_ply_both_ways_smoothed_and_posted(tmp_path):
-    """Two mold courses, each planned both ways: their ends are chosen where the transit's lifts
-    are free; the transit's lifts are pulled by its fast middle, stretching their intervals does
-    not settle, and the piece is slowed down uniformly instead (it diverged to hours before), its
-    collision between knots repaired first; the ply then passes the RAPID gate."""
+def test_mold_ply_both_ways_from_home_smoothed_and_posted(tmp_path):
+    """Two mold courses, each planned both ways, from the cell's HOME and back: their ends are
+    chosen where the transits' lifts are free; the program begins and ends at HOME, and its first
+    and last motions are the planned transits, through the RAPID gate. (The transit's lifts are
+    pulled by its fast middle, stretching their intervals does not settle, and the piece is slowed
+    down uniformly instead: it diverged to hours before.)"""
     d = tmp_path
     invoke(fp_path, "--cell", "irb6700-mold", "-o", d / "path.npz", "--set", "path.plies=[{name: ply_0, method: plane, angle_deg: 0}]")
     invoke(fp_graph, d / "path.npz", "--cell", "irb6700-mold", "-o", d / "graph.npz", "--set",
@@ -149,12 +155,25 @@ def test_mold_ply_both_ways_smoothed_and_posted(tmp_path):
     invoke(fp_plan, d / "graph.npz", "-o", d / "plan.mcap", "--jobs", "2")
     # most of the mold's course ends are folded configurations whose retract or approach collides:
     # fp-plan drops them before it chooses (before, the transit's approach collided: exit 5)
-    plan = read_trajectory(d / "plan.mcap", "plan", 1).envelope.summary
-    assert all(c["lift_blocked"]["start"] > 0 and c["lift_blocked"]["end"] > 0 for c in plan["courses"])
+    plan = read_trajectory(d / "plan.mcap", "plan", 1)
+    summary = plan.envelope.summary
+    assert all(c["lift_blocked"]["start"] > 0 and c["lift_blocked"]["end"] > 0 for c in summary["courses"])
+    cell = load_cell("irb6700-mold")
+    home = from_controller(cell, np.array([[0, 0, 0, 0, 30, 0, 0, 0]]))[0]  # the cell's process.yaml
+    order = summary["sequence"]["order"]
+    assert [(x["from"], x["to"]) for x in summary["transits"]] == [("HOME", order[0]), (order[0], order[1]),
+                                                                  (order[1], "HOME")]
+    assert np.allclose(plan.knots.q[[0, -1]], home) and plan.course[0] == plan.course[-1] == -1
     report = json.loads(invoke(fp_smooth, d / "plan.mcap", "-o", d / "traj.mcap", "--json").stdout)
-    assert report["violations"] == 0 and len(report["transits"]) == 1
-    assert report["transit_time_s"] < 30.0
-    invoke(fp_post, d / "traj.mcap", "--dialect", "rapid", "-o", d / "rapid")
+    assert report["violations"] == 0 and [t["id"].split(" → ")[0] for t in report["transits"]][0] == "transit HOME"
+    assert report["transits"][-1]["id"].endswith("→ HOME") and len(report["transits"]) == 3
+    assert report["transit_time_s"] < 45.0
+    traj = read_trajectory(d / "traj.mcap", "traj", 1)
+    assert np.allclose(traj.samples.q[[0, -1]], home, atol=1e-12)
+    post = json.loads(invoke(fp_post, d / "traj.mcap", "--dialect", "rapid", "-o", d / "rapid", "--json").stdout)
+    assert post["cycle_time_s"] >= report["total_time_s"]
+    rb = read_rapid(files_of(d / "rapid"), "fpcell", external_slots(cell))  # as the controller reads it
+    assert np.allclose(rb.c[[0, -1]], [[0, 0, 0, 0, 30, 0, 0, 0]] * 2, atol=1e-4)  # joint targets: HOME
 
 
 def test_unplanned_courses_are_reported_before_transits(ply, monkeypatch):

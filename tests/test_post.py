@@ -18,7 +18,7 @@ from fpcell.post.krl_reader import read_krl
 from fpcell.post.rapid_reader import read_rapid
 from fpcell.post.synthetic import WAYPOINTS_DEG, synthetic_trajectory
 from fpcell.post.text import IDENTIFIER_LIMIT, LINE_LIMIT, external_slots
-from fpcell.post.units import from_controller, to_controller
+from fpcell.cell.units import from_controller, to_controller
 from post_cases import CASES, CELLS, GOLDEN, files_of, run_post, without_trajectory_digest, write_input
 
 

@@ -15,10 +15,11 @@ from fpcell.cell.model import load_cell
 from fpcell.cell.shapes import Shape
 from fpcell.config.loader import load_stage_config
 from fpcell.core import se3
-from fpcell.core.errors import InfeasibleError
+from fpcell.core.errors import ConfigError, InfeasibleError
 from fpcell.graph.build import part_poses
 from fpcell.transit.config import transit_config
 from fpcell.transit.ends import configuration_at
+from fpcell.transit.home import home_configuration
 from fpcell.transit.joints import branch_of, continue_ik, interpolate_path, tcp_pose
 from fpcell.transit.retract import approach, retract
 from fpcell.motion.timing import joint_limits
@@ -205,3 +206,36 @@ def test_a_transit_neither_search_finds_names_both(setup, monkeypatch):
 def test_a_free_straight_joint_motion_is_the_way_across(setup):
     t = setup["free"]
     assert t.report.search == "straight" and len(t.path) == 2
+
+
+def test_home_is_checked_against_the_cell(setup):
+    cell, world = setup["cell"], setup["world"]
+    assert home_configuration(cell, world, {"home": None}, "p.yaml") is None
+    q = home_configuration(cell, world, {"home": [0, -90, 90, 0, 45, 0, 30]}, "p.yaml")
+    assert np.allclose(np.degrees(q), [0, -90, 90, 0, 45, 0, 30])
+    for home, message in (([0, -90, 90, 0, 45, 0], r"p.yaml:transit.home: expected a list of 7 numbers"),
+                          ([0, -150, 90, 0, 45, 0, 0], r"p.yaml:transit.home: joint_a2 = -150 deg is outside its range"),
+                          ([0, -90, 90, 0, 45, 0, "x"], r"p.yaml:transit.home: expected a list of 7 numbers")):
+        with pytest.raises(ConfigError, match=message):
+            home_configuration(cell, world, {"home": home}, "p.yaml")
+    tcp = tcp_pose(cell, q)[:3, 3]
+    boxed = with_box(cell, "on_home", (0.1, 0.1, 0.1), tcp)
+    with pytest.raises(ConfigError, match=r"transit.home: HOME collides \(.*environment:on_home\)"):
+        home_configuration(boxed, CollisionWorld(boxed), {"home": [0, -90, 90, 0, 45, 0, 30]}, "p.yaml")
+
+
+def test_a_planted_obstacle_between_home_and_the_first_course_is_avoided(setup):
+    """From HOME (no lift there; the arm turned 60° away) down to the first course's start:
+    straight in joint space the TCP would pass through a block planted half way; the transit goes
+    round it and ends with the approach."""
+    s = setup
+    cell, cfg, q_a = s["cell"], s["cfg"], s["q_a"]
+    home = np.radians([60, -90, 90, 0, 45, 0, 0])
+    down = approach(cell, q_a, cfg.retract, cfg.retract_step)
+    boxed = with_box(cell, "planted", (0.15, 0.15, 0.15), tcp_pose(cell, (home + down[0]) / 2)[:3, 3])
+    world = CollisionWorld(boxed)
+    assert collides_anywhere(world, np.stack([home, down[0]])) and not collides_anywhere(world, down)
+    t = TransitPlanner(boxed, world, s["planner"].placements, cfg).plan(home, q_a, "HOME", "ply/000", lift_end=False)
+    assert len(t.retract) == 1 and np.array_equal(t.q[0], home) and np.allclose(t.q[-1], q_a)
+    assert t.report.search in ("joint space", "workspace") and not collides_anywhere(world, t.q)
+    assert np.allclose(t.approach, down)

@@ -12,11 +12,10 @@ from fpcell.io.validate import Members
 
 
 def check_trajectory(art: TrajectoryArtefact, name: str, cell, rerun: str, upstream: str,
-                     required: tuple[str, ...] = (), starts_on_course: bool = False) -> None:
+                     required: tuple[str, ...] = ()) -> None:
     """Check `art` (read from `name`, made by stage `rerun` from the artefact whose digest is
     ``inputs[upstream]``) against `cell`. `required` names the point_data members the reader
-    needs; with `starts_on_course` the first and last knots must belong to courses (a plan: its
-    pieces are cut around them)."""
+    needs."""
     m = Members(name, rerun)
     m.field("inputs", art.envelope.inputs, upstream, str)
     if art.joint_names != cell.joint_names:
@@ -26,7 +25,7 @@ def check_trajectory(art: TrajectoryArtefact, name: str, cell, rerun: str, upstr
         raise m.fail("course_ids", "the trajectory has no course")
     n = art.knots.n
     c, task = art.course, art.task_index
-    _pieces(m, c, len(art.course_ids), starts_on_course)
+    _pieces(m, c, len(art.course_ids))
     off = np.flatnonzero((c < 0) & (task >= 0))
     if off.size:
         raise m.fail("knots.task_index", f"transit knot {off[0]} has task index {task[off[0]]} (expected -1)")
@@ -60,9 +59,9 @@ def check_trajectory(art: TrajectoryArtefact, name: str, cell, rerun: str, upstr
             m.within(f"point_data.{key}", m.array(f"point_data.{key}", data[key], "iu", (n,)), lo, hi)
 
 
-def _pieces(m: Members, course: np.ndarray, count: int, starts_on_course: bool) -> None:
+def _pieces(m: Members, course: np.ndarray, count: int) -> None:
     """Knots laid out as runs: each course one run of ≥ 2 knots, every course present, transit
-    runs (course −1) between them; with `starts_on_course` none first or last."""
+    runs (course −1) between them and, from and to HOME, first and last."""
     starts = np.flatnonzero(np.r_[True, course[1:] != course[:-1]])
     lengths = np.diff(np.r_[starts, len(course)])
     ids = course[starts]
@@ -75,5 +74,3 @@ def _pieces(m: Members, course: np.ndarray, count: int, starts_on_course: bool) 
     short = np.flatnonzero((ids >= 0) & (lengths < 2))
     if short.size:
         raise m.fail("knots.course", f"course {ids[short[0]]} has {lengths[short[0]]} knot (a piece needs ≥ 2)")
-    if starts_on_course and (ids[0] < 0 or ids[-1] < 0):
-        raise m.fail("knots.course", "the knots start or end on a transit, not on a course")

@@ -93,7 +93,7 @@ def read_plan(path, override: str | None = None) -> tuple[TrajectoryArtefact, st
     name = display_name(path)
     plan, digest = read_trajectory_digested(path, PLAN_KIND, PLAN_MAJOR)
     cell = artefact_cell(name, plan.envelope, "fp-graph and fp-plan", override)
-    check_trajectory(plan, name, cell, "fp-plan", "graph", PLAN_FIELDS, starts_on_course=True)
+    check_trajectory(plan, name, cell, "fp-plan", "graph", PLAN_FIELDS)
     m = Members(name, "fp-plan")
     for key, parse in (("plan", lambda s: plan_config(s, "config.plan")),
                        ("graph", lambda s: graph_config(s, cell, "config.graph"))):
@@ -105,9 +105,9 @@ def read_plan(path, override: str | None = None) -> tuple[TrajectoryArtefact, st
 
 
 def pieces(plan: TrajectoryArtefact) -> list[Piece]:
-    """The plan's knots cut into courses and the transits between them; a transit in up to three
-    pieces, each from rest to rest: the retract, the way across and the approach (its intervals
-    with a finite TCP speed cap are the lifts). Stopping at the top of a lift costs less than a
+    """The plan's knots cut into courses and the transits between them (and from and to HOME,
+    first and last); a transit in up to three pieces, each from rest to rest: the retract, the
+    way across and the approach (its intervals with a finite TCP speed cap are the lifts). Stopping at the top of a lift costs less than a
     spline that must carry the way across's speed down to the lift's cap."""
     c = plan.course
     capped = np.isfinite(plan.point_data["tcp_speed_max"])  # of the interval into each knot
@@ -118,11 +118,11 @@ def pieces(plan: TrajectoryArtefact) -> list[Piece]:
         if c[a] >= 0:
             out.append(Piece(np.arange(a, b), int(c[a]), bool(k) and c[a - 1] < 0))
             continue
-        index = np.arange(a - 1, b + 1)
+        index = np.arange(max(a - 1, 0), min(b + 1, len(c)))  # with the courses' shared knots (none at HOME)
         free = np.flatnonzero(~capped[index[1:]])  # the intervals across
         cuts = [0, free[0], free[-1] + 1, len(index) - 1] if free.size else [0, len(index) - 1]
         cuts = sorted(set(cuts))
-        out.extend(Piece(index[u:v + 1], -1, True) for u, v in zip(cuts[:-1], cuts[1:]))
+        out.extend(Piece(index[u:v + 1], -1, a > 0 or u > 0) for u, v in zip(cuts[:-1], cuts[1:]))
     return out
 
 
@@ -292,8 +292,10 @@ def build_trajectory(plan: TrajectoryArtefact, plan_digest: str, cell: Cell, sec
     t0 = time.perf_counter()
     course_before = np.maximum.accumulate([k if p.course >= 0 else -1 for k, p in enumerate(cut)])
     course_after = np.minimum.accumulate([k if p.course >= 0 else len(cut) for k, p in enumerate(cut)][::-1])[::-1]
-    labels = [plan.course_ids[p.course] if p.course >= 0 else
-              f"transit {plan.course_ids[cut[course_before[k]].course]} → {plan.course_ids[cut[course_after[k]].course]}"
+    def end(k: int) -> str:
+        return plan.course_ids[cut[k].course] if 0 <= k < len(cut) else "HOME"
+
+    labels = [plan.course_ids[p.course] if p.course >= 0 else f"transit {end(course_before[k])} → {end(course_after[k])}"
               for k, p in enumerate(cut)]
     global _WORKER
     _WORKER = (cell, cfg, gcfg, world, plan, cut, labels)
@@ -451,7 +453,7 @@ def _artefact(cell: Cell, plan: TrajectoryArtefact, results: list[PieceResult], 
                             ("task", r.task_index), ("branch", r.branch), ("frames", r.frames),
                             ("status", r.profile_status)):
             knots[name].append(value[first:])
-        if r.piece.course < 0:  # the shared knots belong to their courses
+        if r.piece.course < 0 and k + 1 < len(results):  # the shared knots belong to their courses
             knots["course"][-1][-1] = results[k + 1].piece.course
             knots["task"][-1][-1] = results[k + 1].task_index[0]
         first = 1 if r.piece.joined else 0

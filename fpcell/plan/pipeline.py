@@ -24,8 +24,9 @@ from fpcell.plan.course import CourseMotion, bottlenecks, layered, motion_limits
 from fpcell.plan.dp import plan as dp_plan, wrap_diff
 from fpcell.plan.ends import free_end_ranges
 from fpcell.plan.layered import Algorithm, LayeredGraph, MotionLimits, PlanResult
-from fpcell.plan.ply import PlyTransit, order_motions, plan_transits, sequence
+from fpcell.plan.ply import PlyTransit, PlyTransits, order_motions, plan_transits, sequence
 from fpcell.transit.config import transit_config
+from fpcell.transit.home import home_configuration
 from fpcell.transit.joints import branch_of
 from fpcell.transit.retract import lift_clearance
 
@@ -325,7 +326,8 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
                jobs: int = 1) -> tuple[TrajectoryArtefact, list[CourseReport], dict]:
     """Plan every course of the graph (both directions where it holds them) and, with
     ``plan.transits``, their order and directions and the transits between them (``transit``
-    section); without transits each course goes forward where it can, in the graph's order.
+    section) and, with a ``transit.home``, from HOME to the first course and from the last back
+    to HOME; without transits each course goes forward where it can, in the graph's order.
     Returns the trajectory artefact (None if no course is planned), the courses that no
     direction has a plan for, and the run's figures (wall time is kept out of the artefact).
     ``source`` and ``transit_source`` name where the two sections come from in error messages.
@@ -339,11 +341,12 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     _check_bands(cfg, source, len(dims), max((len(c.frames) for c in graph.courses), default=0), cell.robot.branches)
     steps = grid_steps(graph.grid, dims)
     tcfg = transit_config(transit_section, transit_source) if cfg.transits else None
-    joined = cfg.transits and len({c.course_id for c in graph.courses}) > 1
-    clearance = Clearance(tcfg.retract, tcfg.retract_step) if joined else None
     if world is None:  # every plan's segments are checked (``_solve``)
         from fpcell.cell.collision import CollisionWorld
         world = CollisionWorld(cell)
+    home = home_configuration(cell, world, transit_section, transit_source) if cfg.transits else None
+    joined = cfg.transits and (len({c.course_id for c in graph.courses}) > 1 or home is not None)
+    clearance = Clearance(tcfg.retract, tcfg.retract_step) if joined else None
     course_summaries = []
     t0 = time.perf_counter()
     global _WORKER
@@ -369,24 +372,26 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     reports = [failed[cid] for cid, pair in options.items() if pair == [None, None]]
     options = [pair for pair in options.values() if pair != [None, None]]
     ply = {}
-    if cfg.transits and len(options) > 1 and not reports:  # unplanned courses are reported first, not hidden
+    if joined and options and not reports:  # unplanned courses are reported first, not hidden
         ids_ = [next(x[1] for x in pair if x is not None).course_id for pair in options]
         plies = [cid.rsplit("/", 1)[0] if "/" in cid else "" for cid in ids_]  # fp-path names courses <ply>/<k>
         seq, mode = sequence(cell, [tuple(x and x[2] for x in pair) for pair in options], tcfg, plies)
         motions = order_motions(cell, options, seq)
         ids = [c.course_id for _, c, _ in motions]
-        transits = plan_transits(cell, world, [m for _, _, m in motions], ids, tcfg)
+        transits = plan_transits(cell, world, [m for _, _, m in motions], ids, tcfg, home)
+        legs = list(zip(ids[:-1], ids[1:], transits.between))
+        if home is not None:
+            legs = [("HOME", ids[0], transits.from_home)] + legs + [(ids[-1], "HOME", transits.to_home)]
         ply = {"sequence": {"order": ids, "reversed": [bool(c.reversed) for _, c, _ in motions],
                             "mode": mode.value, "method": seq.method, "estimate_s": round(seq.time, 6),
                             "given_order_estimate_s": round(seq.given_time, 6), "saved_s": round(seq.saved, 6)},
                "transits": [{"from": a, "to": b, "waypoints": int(len(tr.q)),
                              "tcp_length_m": round(tr.transit.report.tcp_length, 4),
                              "replans": tr.transit.report.replans, "search": tr.transit.report.search,
-                             "provisional_s": round(float(tr.dt.sum()), 6)}
-                            for a, b, tr in zip(ids[:-1], ids[1:], transits)]}
+                             "provisional_s": round(float(tr.dt.sum()), 6)} for a, b, tr in legs]}
     else:
         motions = [pair[0] or pair[1] for pair in options]
-        transits = []
+        transits = PlyTransits([])
     for c, course, motion in motions:
         other = next((round(float(x[2].t[-1]), 6) for pair in options for x in pair if x is not None
                       and x[1].course_id == course.course_id and x[1].reversed != course.reversed), None)
@@ -414,7 +419,7 @@ def build_plan(graph: GraphArtefact, graph_digest: str, cell: Cell, section: dic
     return art, reports, {"wall_s": wall}
 
 
-def _artefact(envelope: Envelope, cell: Cell, motions, transits: list[PlyTransit], cfg: PlanConfig) -> TrajectoryArtefact:
+def _artefact(envelope: Envelope, cell: Cell, motions, transits: PlyTransits, cfg: PlanConfig) -> TrajectoryArtefact:
     """Knots of all planned courses in one series, joined by their transits (else ``course_gap_s``
     apart): per knot the course (−1 on a transit), task index (−1 off the path), IK branch, lattice
     node (−1), bottleneck joint of the segment into it (−1), the task frame ``T_part_task`` (4, 4)
@@ -425,25 +430,34 @@ def _artefact(envelope: Envelope, cell: Cell, motions, transits: list[PlyTransit
         for key, value in zip(cols, (t, q, course, task, branch, node, neck, frames, cap)):
             cols[key].append(value)
 
-    offset = 0.0
     n_r = len(cell.robot.limits.names)
+
+    def add_transit(t, tr: PlyTransit, caps):
+        n = len(tr.q)
+        T_part_tcp = se3.inv(part_poses(cell, tr.q[:, n_r:])) @ cell.robot.fk(tr.q[:, :n_r]) @ cell.tool.T_flange_tcp
+        add(t, tr.q, np.full(n, -1), np.full(n, -1), [branch_of(cell.robot, q[:n_r]) for q in tr.q],
+            np.full(n, -1), np.full(n, -1), T_part_tcp @ se3.inv(T_TASK_TCP), caps)
+
+    offset, between, lead = 0.0, transits.between, transits.from_home
+    if lead is not None:  # HOME first, at t = 0
+        add_transit(np.concatenate([[0.0], np.cumsum(lead.dt[:-1])]), lead, np.r_[np.inf, lead.speed_cap[:-1]])
+        offset = lead.dt.sum()
     for k, (_, c, m) in enumerate(motions):
         n = len(m.t)
+        into = between[k - 1] if k else lead
         add(offset + m.t, m.q, np.full(n, k), c.path_index, np.full(n, m.branch), m.node,
             np.concatenate([[-1], m.bottleneck]), c.frames,
-            np.concatenate([[transits[k - 1].speed_cap[-1] if 0 < k <= len(transits) else np.inf],
-                            np.full(n - 1, cfg.lay_down_max)]))
+            np.concatenate([[into.speed_cap[-1] if into is not None else np.inf], np.full(n - 1, cfg.lay_down_max)]))
         offset += m.t[-1]
-        if k < len(transits):
-            tr = transits[k]
-            n = len(tr.q)
-            t = offset + np.cumsum(tr.dt[:-1])
-            T_part_tcp = se3.inv(part_poses(cell, tr.q[:, n_r:])) @ cell.robot.fk(tr.q[:, :n_r]) @ cell.tool.T_flange_tcp
-            add(t, tr.q, np.full(n, -1), np.full(n, -1), [branch_of(cell.robot, q[:n_r]) for q in tr.q],
-                np.full(n, -1), np.full(n, -1), T_part_tcp @ se3.inv(T_TASK_TCP), tr.speed_cap[:-1])
+        if k < len(between):
+            tr = between[k]
+            add_transit(offset + np.cumsum(tr.dt[:-1]), tr, tr.speed_cap[:-1])
             offset += tr.dt.sum()
-        else:
+        elif k < len(motions) - 1:
             offset += cfg.course_gap
+    if transits.to_home is not None:
+        tail = transits.to_home
+        add_transit(offset + np.cumsum(tail.dt), tail, tail.speed_cap)
     cat = {key: np.concatenate([np.asarray(v) for v in values]) for key, values in cols.items()}
     knots = JointSeries(cat["t"], cat["q"], None, None)
     return TrajectoryArtefact(

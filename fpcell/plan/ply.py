@@ -24,14 +24,26 @@ PLACEMENT_STEP = np.radians(30.0)  # the workspace is decomposed with the positi
 
 @dataclass(frozen=True)
 class PlyTransit:
-    """The transit after position k of the sequence: waypoints q (k, J) rad strictly between the
-    two courses' end and start, provisional interval times dt (k + 1,) s (the last one into the
-    next course's start) and the TCP speed cap (k + 1,) m/s of each interval (inf = none)."""
+    """A transit of the ply: its own waypoints q (k, J) rad — strictly between the two courses'
+    end and start; from HOME, HOME first and the course start left out; to HOME, the course end
+    left out and HOME last — provisional times dt (k + 1,) s of its intervals (between courses:
+    the last one into the next course's start; from HOME: dt[i] into q[i + 1], the last into the
+    course start; to HOME: dt[0] from the course end into q[0]) and each interval's TCP speed cap
+    (k + 1,) m/s (inf = none)."""
 
     q: np.ndarray
     dt: np.ndarray
     speed_cap: np.ndarray
     transit: Transit
+
+
+@dataclass(frozen=True)
+class PlyTransits:
+    """The transits of a ply: ``between`` consecutive courses, and from and to HOME (None without one)."""
+
+    between: list[PlyTransit]
+    from_home: PlyTransit | None = None
+    to_home: PlyTransit | None = None
 
 
 def nearest_turn(cell: Cell, q: np.ndarray, reference: np.ndarray) -> np.ndarray:
@@ -74,19 +86,20 @@ def sequence(cell: Cell, options: list[tuple[CourseMotion | None, CourseMotion |
     return seq, mode
 
 
-def plan_transits(cell: Cell, world, motions: list[CourseMotion], ids: list[str], cfg: TransitConfig) -> list[PlyTransit]:
+def plan_transits(cell: Cell, world, motions: list[CourseMotion], ids: list[str], cfg: TransitConfig,
+                  home: np.ndarray | None = None) -> PlyTransits:
     """The transits between consecutive courses (already in their order and turn), each from
-    ``motions[k].q[-1]`` to ``motions[k + 1].q[0]``; InfeasibleError naming both courses when one
-    cannot be found."""
+    ``motions[k].q[-1]`` to ``motions[k + 1].q[0]``, and with a ``home`` (J,) from HOME to the
+    first course and from the last back to HOME (endless positioner axes on the turn nearest the
+    course); InfeasibleError naming both ends when one cannot be found."""
     n_r = len(cell.robot.limits.names)
     ends = np.stack([q for m in motions for q in (m.q[0], m.q[-1])])[:, n_r:]
     ends = np.where(cell.positioner.limits.endless, np.mod(ends, 2 * np.pi), ends)
     placements = np.unique(np.round(ends / PLACEMENT_STEP) * PLACEMENT_STEP, axis=0)
     planner = TransitPlanner(cell, world, placements, cfg)
-    velocity = np.concatenate([cell.robot.limits.velocity, cell.positioner.limits.velocity])
-    out = []
-    for k in range(len(motions) - 1):
-        tr = planner.plan(motions[k].q[-1], motions[k + 1].q[0], ids[k], ids[k + 1])
+
+    def timed(tr: Transit, rows: slice) -> PlyTransit:
+        velocity = np.concatenate([cell.robot.limits.velocity, cell.positioner.limits.velocity])
         q = tr.q
         dt = np.abs(np.diff(q, axis=0) / velocity).max(axis=1)
         cap = np.full(len(dt), np.inf)
@@ -95,8 +108,18 @@ def plan_transits(cell: Cell, world, motions: list[CourseMotion], ids: list[str]
         chord = np.linalg.norm(np.diff(tcp, axis=0), axis=1)
         cap[lift] = cfg.approach_speed
         dt[lift] = np.maximum(dt[lift], chord[lift] / cfg.approach_speed)
-        out.append(PlyTransit(q[1:-1], np.maximum(dt, 1e-3), cap, tr))
-    return out
+        return PlyTransit(q[rows], np.maximum(dt, 1e-3), cap, tr)
+
+    between = [timed(planner.plan(motions[k].q[-1], motions[k + 1].q[0], ids[k], ids[k + 1]), slice(1, -1))
+               for k in range(len(motions) - 1)]
+    if home is None:
+        return PlyTransits(between)
+    first = nearest_turn(cell, home[None], motions[0].q[0])[0]
+    last = nearest_turn(cell, home[None], motions[-1].q[-1])[0]
+    return PlyTransits(
+        between,
+        timed(planner.plan(first, motions[0].q[0], "HOME", ids[0], lift_end=False), slice(0, -1)),
+        timed(planner.plan(motions[-1].q[-1], last, ids[-1], "HOME", lift_start=False), slice(1, None)))
 
 
 def order_motions(cell: Cell, options: list[tuple], seq: Sequence) -> list:

@@ -32,7 +32,7 @@ import numpy as np
 from fpcell.cell.model import Cell
 from fpcell.kinematics import opw
 from fpcell.kinematics.branches import turn_variants, within_limits, wrap
-from fpcell.post.units import to_controller
+from fpcell.cell.units import to_controller
 
 
 NEAR_DEG = 0.01  # a joint this close to a quadrant / sign boundary may read either way

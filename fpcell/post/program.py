@@ -18,7 +18,7 @@ from fpcell.core.errors import InfeasibleError
 from fpcell.io.trajectory import JointSeries, TrajectoryArtefact
 from fpcell.post.config import PostConfig, SignalStep
 from fpcell.post.cartesian import tcp_targets
-from fpcell.post.units import to_controller
+from fpcell.cell.units import to_controller
 
 
 @dataclass(frozen=True, eq=False)

@@ -38,7 +38,7 @@ from fpcell.motion.timing import joint_limits
 from fpcell.post.cartesian import flange_poses, part_frames
 from fpcell.post.program import Program
 from fpcell.post.readback import ReadBack
-from fpcell.post.units import controller_units, linear_axes
+from fpcell.cell.units import controller_units, linear_axes
 from fpcell.post.verify import CARTESIAN_JOINT_TOL_DEG
 
 GATE_PERIOD_S = 0.004       # s, dense samples of the path (and every program point)

@@ -19,7 +19,7 @@ from fpcell.post.config import Dialect, PostConfig
 from fpcell.post.program import Program
 from fpcell.post.readback import ReadBack
 from fpcell.post.text import IDENTIFIER_LIMIT, LINE_LIMIT
-from fpcell.post.units import controller_units, from_controller, linear_axes
+from fpcell.cell.units import controller_units, from_controller, linear_axes
 
 CARTESIAN_JOINT_TOL_DEG = 0.01  # IK of rounded Cartesian targets (mm / quaternion rounding) vs planned joints
 

@@ -130,15 +130,21 @@ class TransitPlanner:
     def search(self) -> CellSearch:
         return CellSearch(self.ws, self.cfg, self.cell.T_world_robot[:3, :3] @ self.cell.robot.chain.axes[0])
 
-    def plan(self, q_end: np.ndarray, q_start: np.ndarray, name_a: str = "a", name_b: str = "b") -> Transit:
+    def plan(self, q_end: np.ndarray, q_start: np.ndarray, name_a: str = "a", name_b: str = "b",
+             lift_end: bool = True, lift_start: bool = True) -> Transit:
         """The transit from configuration ``q_end`` (J,) at the end of course ``name_a`` to
-        ``q_start`` (J,) at the start of course ``name_b``. InfeasibleError naming both courses and
-        the reason when the retract, approach or transit cannot be made collision-free."""
+        ``q_start`` (J,) at the start of course ``name_b``; without ``lift_end`` / ``lift_start``
+        that end is not on a course (HOME) and gets no retract / approach. InfeasibleError naming
+        both ends and the reason when the retract, approach or transit cannot be made collision-free."""
         label = f"transit {name_a} → {name_b}"
         cfg, run = self.cfg, _Run()
-        up = retract(self.cell, q_end, cfg.retract, cfg.retract_step, f"{label}: retract at the end of {name_a}")
-        down = approach(self.cell, q_start, cfg.retract, cfg.retract_step, f"{label}: approach to {name_b}")
-        for part, what in ((up, f"retract at the end of {name_a}"), (down, f"approach to {name_b}")):
+        q_end, q_start = np.asarray(q_end, dtype=float), np.asarray(q_start, dtype=float)
+        up = retract(self.cell, q_end, cfg.retract, cfg.retract_step,
+                     f"{label}: retract at the end of {name_a}") if lift_end else q_end[None]
+        down = approach(self.cell, q_start, cfg.retract, cfg.retract_step,
+                        f"{label}: approach to {name_b}") if lift_start else q_start[None]
+        for part, what in ((up, f"retract at the end of {name_a}" if lift_end else name_a),
+                           (down, f"approach to {name_b}" if lift_start else name_b)):
             hit = self._first_collision(part, run)
             if hit is not None:
                 raise InfeasibleError(f"{label}: the {what} collides ({hit[1]}); reduce transit.retract_mm "
@@ -189,7 +195,8 @@ class TransitPlanner:
             middle_point=bool(cp and cp.middle_point),
             branches=(branch_of(self.cell.robot, up[-1, :self.n_R]), branch_of(self.cell.robot, down[0, :self.n_R])),
             search=search,
-            duration_estimate=2 * self.cfg.retract / self.cfg.approach_speed + self._segment_time(path))
+            duration_estimate=((len(up) > 1) + (len(down) > 1)) * self.cfg.retract / self.cfg.approach_speed
+            + self._segment_time(path))
         return Transit(up, path, down, report)
 
     def _joint_search(self, q_a: np.ndarray, q_b: np.ndarray, run: _Run) -> np.ndarray | None:

@@ -15,6 +15,9 @@ graph:                     # fp-graph: positioner sampling
     - {axis: axis_1, step_deg: 5, range_deg: [-60, 60]}   # tilt (bounded; mechanical range ±90°)
     - {axis: axis_2, step_deg: 5}                         # turn, endless: full turn
 
+transit:                   # fp-plan: programs start at HOME, go to the first course and come back after the last
+  home: [0, 0, 0, 0, 30, 0, 0, 0]   # controller values, deg: rax_1…rax_6, eax_a, eax_b
+
 post:                      # fp-post: the head's digital outputs on this cell's IRC5 (KRL $OUT numbers if posted to KUKA)
   signals:
     feed: {rapid: doAfpFeed, krl: 1}

@@ -21,6 +21,9 @@ plan:                      # fp-plan
   # and fp-smooth retimes it under the acceleration and jerk limits.
   algorithm: velocity
 
+transit:                   # fp-plan: programs start at HOME, go to the first course and come back after the last
+  home: [0, -90, 90, 0, 45, 0, 0]   # controller values, deg: A1…A6, E1
+
 post:                      # fp-post: the head's outputs on this cell's KR C4 ($OUT numbers; RAPID names if posted to ABB)
   signals:
     feed: {rapid: doFeed, krl: 101}
