@@ -10,7 +10,7 @@ def test_less_arm_clearance_costs_more():
     cell = load_cell("kr210-liner")
     q = cell.robot.limits.sample(np.random.default_rng(3), 50)
     joints = np.array([0, 1, 2, 4])
-    costs = [margin_cost(cell, q, joints, np.full(len(q), d)) for d in (0.0, 0.1, 0.2, CLEARANCE_REF, 1.0)]
+    costs = [margin_cost(cell, q, joints, np.full(len(q), d * CLEARANCE_REF)) for d in (0.0, 0.3, 0.6, 1.0, 5.0)]
     assert all(np.all(a > b) for a, b in zip(costs[:3], costs[1:4]))
     assert np.array_equal(costs[3], costs[4])  # room beyond the reference costs nothing
     assert np.all((costs[0] >= 0) & (costs[0] <= 1))

@@ -104,7 +104,7 @@ def _merge(base: Any, given: Any, where: str, layer: str, error: type[FpcellErro
             out[key] = _merge(base[key], value, f"{where}.{key}", layer, error, keys)
         return out
     keys.append(where)
-    if base is None:
+    if base is None or given is None:  # null replaces or is replaced by anything (the stage's checks follow)
         return given
     numeric = (int, float)
     if isinstance(base, bool) != isinstance(given, bool) or not (

@@ -21,7 +21,7 @@ import numpy as np
 from fpcell.cell.model import Cell
 from fpcell.kinematics.singularity import opw_measures, planar2r_measure
 
-CLEARANCE_REF = 0.3  # m: arm-to-part clearance beyond which more room costs nothing
+CLEARANCE_REF = 0.1  # m: arm-to-part clearance beyond which more room costs nothing (only near contact counts)
 
 
 def margin_cost(cell: Cell, q_R: np.ndarray, joints: np.ndarray, clearance: np.ndarray | None = None) -> np.ndarray:
