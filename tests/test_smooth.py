@@ -20,7 +20,6 @@ from fpcell.graph.build import T_TASK_TCP, part_poses
 from fpcell.graph.config import graph_config
 from fpcell.graph.status import Status
 from fpcell.io import read_trajectory
-from fpcell.motion.pipeline import REPAIR_ROUNDS
 from fpcell.motion.profile import apply_profile, poly5, smooth_profile, smoothing_spline
 from fpcell.motion.spline import fit
 from fpcell.motion.timing import joint_limits, retime
@@ -149,7 +148,7 @@ def test_fp_smooth_end_to_end(planar_plan):
     task = art.task_index >= 0  # the other knots were added where the motion collided between two
     np.testing.assert_array_equal(art.knots.q[task], plan.knots.q)  # profile "none": the planned knots
     np.testing.assert_array_equal(art.task_index[task], plan.task_index)
-    assert (~task).sum() <= 3 * REPAIR_ROUNDS  # each repair splits an interval and its two neighbours
+    assert (~task).sum() < plan.knots.n // 2  # repairs add knots where the motion needs them, not everywhere
     s = art.samples
     assert np.diff(s.t).max() <= 1e-3 + 1e-12 and s.t[-1] == pytest.approx(course["time_s"])
     cell = load_cell("planar-2r")

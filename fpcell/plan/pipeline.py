@@ -444,7 +444,7 @@ def _artefact(envelope: Envelope, cell: Cell, motions, transits: PlyTransits, cf
         offset = lead.dt.sum()
     for k, (_, c, m) in enumerate(motions):
         n = len(m.t)
-        into = between[k - 1] if k else lead
+        into = lead if k == 0 else between[k - 1] if k <= len(between) else None
         add(offset + m.t, m.q, np.full(n, k), c.path_index, np.full(n, m.branch), m.node,
             np.concatenate([[-1], m.bottleneck]), c.frames,
             np.concatenate([[into.speed_cap[-1] if into is not None else np.inf], np.full(n - 1, cfg.lay_down_max)]))
