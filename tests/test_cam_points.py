@@ -4,7 +4,7 @@ surfaces with known answers."""
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from fpcell.cam.analytics import course_curvature, ply_coverage
 from fpcell.cam.frames import reversed_course
@@ -186,6 +186,7 @@ def test_smoothing_is_local_a_tight_bend_does_not_stop_it_elsewhere():
 
 
 @given(st.floats(-0.4, 0.4), st.floats(0.2, 0.8))
+@example(-0.23529478218312716, 0.5)  # its smoothing system failed Cholesky by rounding
 @settings(max_examples=20, deadline=None)
 def test_reversed_course_is_the_same_course_laid_the_other_way(slope, y):
     s = plate()

@@ -268,19 +268,23 @@ def test_gap_kernel_equals_the_numpy_bounds(worlds, name):
 
 
 @pytest.mark.parametrize("name", ("kr210-liner", "irb6700-mold"))
-def test_arm_part_clearance_is_a_lower_bound_of_the_fcl_distance(worlds, name):
-    """Against fcl's distance from every moving robot link to the part (head and roller left
-    out), at nodes with the head near the surface: never above it, 0 where a link meets the
-    part, and not far below it where the arm is clear."""
+def test_arm_clearance_is_a_lower_bound_of_the_fcl_distance(worlds, name):
+    """Against fcl's distance from every moving robot link to every body it is checked against
+    but the robot's own (part, positioner, fixtures, environment), at nodes with the head near
+    the surface: never above it, 0 where a link meets one, capped, and not far below it where
+    the arm is clear."""
     world = worlds[name]
     q_R, q_P = task_like_nodes(world.cell, 150, np.random.default_rng(11))
-    clearance = world.arm_part_clearance(q_R, q_P)
+    cap = 0.5
+    clearance = world.arm_clearance(q_R, q_P, cap)
     R, t = world._poses(q_R, q_P)
-    links = [i for i, b in enumerate(world._bodies) if b.role == "robot" and b.carrier > 0]
-    exact = np.array([min(world._distance(R[k], t[k], i, world._part) for i in links) for k in range(len(q_R))])
-    assert len(q_R) > 100 and np.all(clearance >= 0)
+    arm = [i for i, b in enumerate(world._bodies) if b.role == "robot" and b.carrier > 0]
+    pairs = [(x, y) for a, b in zip(world._pa, world._pb) for x, y in ((a, b), (b, a))
+             if x in arm and world._bodies[y].role not in ("robot", "head", "roller")]
+    assert {world._bodies[y].role for _, y in pairs} >= {"part", "positioner", "environment"}
+    exact = np.array([min(world._distance(R[k], t[k], x, y) for x, y in pairs) for k in range(len(q_R))])
+    assert len(q_R) > 100 and np.all((clearance >= 0) & (clearance <= cap))
     assert np.all(clearance <= np.maximum(exact, 0.0) + 1e-9)
     assert np.all(clearance[exact <= 0] == 0)
-    clear = exact > 0.05
-    assert clear.sum() > 20 and np.median(exact[clear] - clearance[clear]) < 0.1
-
+    clear = (exact > 0.05) & (exact < cap)
+    assert clear.sum() > 20 and np.median(exact[clear] - clearance[clear]) < 0.15  # covering spheres: within a few cm

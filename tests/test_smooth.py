@@ -205,3 +205,20 @@ def test_transit_shortcut_keeps_free_straight_moves():
     assert keep[0] == 0 and keep[-1] == len(q) - 1 and (np.diff(keep) > 0).all()
     for a, b in zip(keep[:-1], keep[1:]):
         assert b == a + 1 or free(q[a], q[b])  # a shortcut is free; a kept step is the path's own
+
+
+def test_banded_solve_falls_back_to_lu_where_cholesky_fails():
+    """A symmetric pentadiagonal system that is not positive definite (as rounding can make a
+    badly conditioned smoothing system): Cholesky refuses it, the LU fallback solves it exactly."""
+    from fpcell.core.smoothing_spline import _solve_spd_banded
+    rng = np.random.default_rng(4)
+    m = 12
+    upper = rng.normal(size=(3, m))
+    upper[0, :2] = upper[1, :1] = 0.0
+    upper[2, 5] = -50.0  # a negative pivot
+    dense = np.diag(upper[2]) + np.diag(upper[1, 1:], 1) + np.diag(upper[1, 1:], -1) + np.diag(upper[0, 2:], 2) \
+        + np.diag(upper[0, 2:], -2)
+    rhs = rng.normal(size=(m, 2))
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.cholesky(dense)
+    np.testing.assert_allclose(_solve_spd_banded(upper, rhs), np.linalg.solve(dense, rhs), rtol=1e-10, atol=1e-12)

@@ -227,21 +227,42 @@ class CollisionWorld:
         mask = np.asarray(pairs, dtype=bool) & (self._joints_apart > 0)
         return self._run(lambda s: self._poses(q_R[s], q_P[s]), len(q_P), {"robot-self", "positioner"}, True, mask)
 
-    def arm_part_clearance(self, q_R: np.ndarray, q_P: np.ndarray) -> np.ndarray:
-        """(N,) a lower bound (m, ≥ 0) of the distance from the robot's moving links (head and
-        roller left out: they work at the part) to the part's surface at configurations q_R (N, 6),
-        q_P (N, nP): each link's covering spheres against the part's surface distance bound."""
-        links, part, sdf, cell = self._arm_links, self._part, self._sdf, self.cell
-        spheres = (self._R_cb[links, None] @ self._cover_c[links][..., None])[..., 0] + self._t_cb[links, None]
+    def arm_clearance(self, q_R: np.ndarray, q_P: np.ndarray, cap: float) -> np.ndarray:
+        """(N,) min(cap, a lower bound (m, ≥ 0) of the distance from the robot's moving links to
+        whatever they are checked against but themselves: the part, the positioner, its fixtures
+        and the environment (head and roller left out: they work at the part) at configurations
+        q_R (N, 6), q_P (N, nP). Each link's covering spheres against the part's surface distance
+        bound and the other bodies' boxes (pairs that can never meet left out); a link whose
+        bounding sphere is ``cap`` clear is not looked at closer."""
+        arm = self._arm_links
+        robot_side = ("robot", "head", "roller")
+        pairs = [(int(np.flatnonzero(arm == x)[0]), y)
+                 for a, b in zip(self._pa[self._can_meet].tolist(), self._pb[self._can_meet].tolist())
+                 for x, y in ((a, b), (b, a)) if x in arm and self._bodies[y].role not in robot_side]
+        obstacles = sorted({b for _, b in pairs})
+        link = np.array([l for l, _ in pairs], dtype=np.int64)
+        other = np.array([obstacles.index(b) for _, b in pairs], dtype=np.int64)
+        obstacles = np.array(obstacles, dtype=int)
+        sdf = self._sdf
+        # in the robot's base frame: links by their covering spheres and box centre in their robot
+        # frame (1..J); obstacles by their box frames in their carrier (a positioner frame, or
+        # the world: then already in the robot's base)
+        T_robot_world = se3.inv(self.cell.T_world_robot)
+        T_cb = np.concatenate([self._R_cb, self._t_cb[:, :, None]], axis=2)  # (S, 3, 4)
+        fixed = self._carrier[obstacles] == 0
+        T_o = T_cb[obstacles]
+        T_o[fixed] = (T_robot_world @ se3.make_T(self._R_cb[obstacles[fixed]], self._t_cb[obstacles[fixed]]))[:, :3]
+        spheres = (self._R_cb[arm, None] @ self._cover_c[arm][..., None])[..., 0] + self._t_cb[arm, None]
+        by_link = np.argsort(link, kind="stable")
         out = np.empty(len(q_R))
         for c in range(0, len(q_R), CLEARANCE_CHUNK):
-            F_R = cell.robot.chain.link_frames(q_R[c:c + CLEARANCE_CHUNK])  # robot base frame
-            Fp = cell.T_world_positioner @ cell.positioner.chain.link_frames(
-                q_P[c:c + CLEARANCE_CHUNK])[:, self._carrier[part] - self._nR]
-            T_robot_part = se3.inv(cell.T_world_robot) @ Fp @ se3.make_T(self._R_cb[part], self._t_cb[part])
-            _clearance_kernel(F_R, self._carrier[links], spheres, self._cover_r[links], T_robot_part[:, :3, :3],
-                              T_robot_part[:, :3, 3], sdf.origin, sdf.cell, sdf.shape, sdf.bound, sdf.centre, sdf.half,
-                              out[c:c + CLEARANCE_CHUNK])
+            s = slice(c, c + CLEARANCE_CHUNK)
+            F_R = self.cell.robot.chain.link_frames(q_R[s])
+            F_P = T_robot_world @ self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P[s])
+            _clearance_kernel(F_R, self._carrier[arm], spheres, self._cover_r[arm], self._t_cb[arm], self._radius[arm],
+                              F_P, np.where(fixed, 0, self._carrier[obstacles] - self._nR), T_o,
+                              self._half[obstacles], obstacles == self._part, link[by_link], other[by_link], cap,
+                              sdf.origin, sdf.cell, sdf.shape, sdf.bound, out[s])
         return out
 
     def check_head_vs_part(self, T_part_flange, exact: bool = False) -> CollisionResult:
@@ -707,42 +728,74 @@ def _gaps_kernel(R, t, kind, pa, pb, R_cb, t_cb, half, radius, part, origin, cel
 
 
 @njit(cache=True)
-def _clearance_kernel(F, carrier, spheres, radius, R_part, t_part, origin, cell, shape, bound, centre, half, out):
-    """``CollisionWorld.arm_part_clearance`` into out (n,): per node, the least over the links'
-    covering spheres of the part's surface distance bound (``_SurfaceDistance.lower_bound``) at
-    the sphere's centre less its radius, at least 0. F (n, J+1, 4, 4): the robot's link frames in
-    its base; carrier (L,): each link's frame index into F; spheres (L, K, 3) in that frame, radii
-    (L, K) (padding −inf); the part's box frame R_part (n, 3, 3), t_part (n, 3) in the robot base."""
-    n, L, K = len(F), spheres.shape[0], spheres.shape[1]
-    w = np.empty(3)
-    local = np.empty(3)
+def _clearance_kernel(F_R, carrier_a, spheres, cover_r, centre_a, bound_radius, F_P, frame_o, T_o, half_o, is_part,
+                      link, other, cap, origin, cell, shape, bound, out):
+    """``CollisionWorld.arm_clearance`` into out (n,), everything in the robot's base frame.
+    F_R (n, J+1, 4, 4), F_P (n, P+1, 4, 4): the robot's and the positioner's link frames. Links:
+    robot frame index carrier_a (L,), covering spheres (L, K, 3) in it (radii (L, K), padding
+    −inf), box centre (L, 3) in it and bounding radii (L,). Obstacles: positioner frame index
+    frame_o (O,) (0: fixed), box frames T_o (O, 3, 4) in that frame (fixed: in the robot's base),
+    half extents (O, 3), ``is_part`` (O,) (the part: the surface distance bound
+    ``_SurfaceDistance.lower_bound`` in its box frame). Pairs (link[p], other[p]), by link."""
+    n, O, K = len(F_R), len(T_o), spheres.shape[1]
+    R_o, t_o = T_o[:, :, :3].copy(), T_o[:, :, 3].copy()  # the fixed ones stay
+    point, world = np.empty(3), np.empty((K, 3))
     for i in range(n):
-        best = np.inf
-        for l in range(L):
-            T = F[i, carrier[l]]
+        for o in range(O):  # the positioner-carried obstacles' box frames at this node
+            if frame_o[o] == 0:
+                continue
+            F = F_P[i, frame_o[o]]
+            for a in range(3):
+                for b in range(3):
+                    R_o[o, a, b] = F[a, 0] * T_o[o, 0, b] + F[a, 1] * T_o[o, 1, b] + F[a, 2] * T_o[o, 2, b]
+                t_o[o, a] = F[a, 0] * T_o[o, 0, 3] + F[a, 1] * T_o[o, 1, 3] + F[a, 2] * T_o[o, 2, 3] + F[a, 3]
+        best = cap
+        centred, placed = -1, -1
+        for p in range(len(link)):
+            l, o = link[p], other[p]
+            F = F_R[i, carrier_a[l]]
+            if centred != l:  # the link's bounding sphere first: no closer look when it is clear by best
+                for a in range(3):
+                    point[a] = F[a, 0] * centre_a[l, 0] + F[a, 1] * centre_a[l, 1] + F[a, 2] * centre_a[l, 2] + F[a, 3]
+                centred = l
+            if _point_gap(point, R_o[o], t_o[o], half_o[o], is_part[o], origin, cell, shape, bound) - bound_radius[l] \
+                    >= best:
+                continue
+            if placed != l:  # the link's covering spheres, once per node
+                for k in range(K):
+                    for a in range(3):
+                        world[k, a] = (F[a, 0] * spheres[l, k, 0] + F[a, 1] * spheres[l, k, 1]
+                                       + F[a, 2] * spheres[l, k, 2] + F[a, 3])
+                placed = l
             for k in range(K):
-                if radius[l, k] == -np.inf:
+                if cover_r[l, k] == -np.inf:
                     continue
-                for a in range(3):
-                    w[a] = T[a, 0] * spheres[l, k, 0] + T[a, 1] * spheres[l, k, 1] + T[a, 2] * spheres[l, k, 2] \
-                        + T[a, 3] - t_part[i, a]
-                for a in range(3):
-                    local[a] = R_part[i, 0, a] * w[0] + R_part[i, 1, a] * w[1] + R_part[i, 2, a] * w[2]
-                g2 = 0.0
-                inside, flat = True, 0
-                for a in range(3):
-                    g = abs(local[a] - centre[a]) - half[a]
-                    g2 += g * g if g > 0 else 0.0
-                    v = int(np.floor((local[a] - origin[a]) / cell))
-                    inside &= 0 <= v < shape[a]
-                    flat = flat * shape[a] + (v if 0 <= v < shape[a] else 0)
-                d = np.sqrt(g2)
-                if inside and bound[flat] > d:
-                    d = bound[flat]
-                d -= radius[l, k]
+                d = _point_gap(world[k], R_o[o], t_o[o], half_o[o], is_part[o], origin, cell, shape, bound) \
+                    - cover_r[l, k]
                 if d < best:
                     best = d
         out[i] = max(best, 0.0)
+
+
+@njit(cache=True, inline="always")
+def _point_gap(p, R, t, box_half, part, origin, cell, shape, bound):
+    """A lower bound (m) of the distance from the world point p (3,) to an obstacle with box frame
+    R (3, 3), t (3,): outside its box (half extents box_half), or for the part the larger of that
+    and the surface distance bound at p."""
+    dx, dy, dz = p[0] - t[0], p[1] - t[1], p[2] - t[2]
+    g2, flat, inside = 0.0, 0, True
+    for a in range(3):
+        local = R[0, a] * dx + R[1, a] * dy + R[2, a] * dz
+        g = abs(local) - box_half[a]
+        g2 += g * g if g > 0 else 0.0
+        if part:
+            v = int(np.floor((local - origin[a]) / cell))
+            inside &= 0 <= v < shape[a]
+            flat = flat * shape[a] + (v if 0 <= v < shape[a] else 0)
+    d = np.sqrt(g2)
+    if part and inside and bound[flat] > d:
+        d = bound[flat]
+    return d
 
 
 class _SurfaceDistance:

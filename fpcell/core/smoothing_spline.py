@@ -9,7 +9,7 @@ the natural spline's second derivatives γ at the inner knots (Green & Silverman
 
 import numpy as np
 from scipy.interpolate import PPoly
-from scipy.linalg import solveh_banded
+from scipy.linalg import solve_banded, solveh_banded
 
 
 class SmoothingSplines:
@@ -41,7 +41,7 @@ class SmoothingSplines:
     def fit(self, lam: float) -> PPoly:
         """The smoothing spline for weight λ as a piecewise cubic over [x₀, xₙ₋₁] (shape of y's
         trailing axes; natural ends: g'' = 0 there)."""
-        gamma = solveh_banded(self.r + lam * self.qdq, self.qty)
+        gamma = _solve_spd_banded(self.r + lam * self.qdq, self.qty)
         flat = self.y.reshape(len(self.x), -1)
         q_gamma = np.zeros_like(flat)
         q_gamma[:-2] += self.a[:, None] * gamma
@@ -58,6 +58,22 @@ class SmoothingSplines:
             g[:-1],
         ])
         return PPoly(coef.reshape((4, len(self.h)) + self.y.shape[1:]), self.x)
+
+
+def _solve_spd_banded(upper: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve the symmetric positive definite pentadiagonal system given by its upper band
+    ``upper`` (3, m) (rows: 2nd super, 1st super, diagonal) by Cholesky; where rounding makes
+    Cholesky fail (a badly conditioned system: weights spanning many decades), by LU with
+    pivoting on the full band."""
+    try:
+        return solveh_banded(upper, rhs)
+    except np.linalg.LinAlgError:
+        m = upper.shape[1]
+        full = np.zeros((5, m))
+        full[:3] = upper
+        full[3, :-1] = upper[1, 1:]
+        full[4, :-2] = upper[0, 2:]
+        return solve_banded((2, 2), full, rhs)
 
 
 def smoothest_within(x: np.ndarray, y: np.ndarray, tolerance: float, deviation, w: np.ndarray | None = None,

@@ -10,7 +10,7 @@ from fpcell.graph.status import ADMISSIBLE
 from fpcell.kinematics.branches import multi_turn_joints, wrap
 from fpcell.plan.config import PlanConfig
 from fpcell.plan.layered import LayeredGraph, MotionLimits
-from fpcell.plan.margins import margin_cost
+from fpcell.plan.margins import CLEARANCE_REF, margin_cost
 
 
 def segment_lengths(frames: np.ndarray) -> np.ndarray:
@@ -73,7 +73,7 @@ def layered(cell: Cell, cfg: PlanConfig, frames: np.ndarray, q_R: np.ndarray, st
     grid the window is the largest step in lattice units, wrapping on full-turn endless axes; with
     per-point bands it is shifted by the band centres' change between layers. Each admissible
     node costs ``cfg.clearance_weight`` × the mean t_min × its ``margin_cost`` (with the arm's
-    clearance to the part when a CollisionWorld ``world`` is given): the DP's time is then at most
+    clearance when a CollisionWorld ``world`` is given): the DP's time is then at most
     that fraction (× n / (n − 1)) above the optimum.
     """
     n, M, B, _ = q_R.shape
@@ -100,7 +100,7 @@ def layered(cell: Cell, cfg: PlanConfig, frames: np.ndarray, q_R: np.ndarray, st
     if cfg.clearance_weight > 0 and n > 1:
         nodes = np.nonzero(ok)
         q_R, q_P = q[nodes][:, :len(r.names)], q[nodes][:, len(r.names):]
-        clearance = world.arm_part_clearance(q_R, q_P) if world is not None else None
+        clearance = world.arm_clearance(q_R, q_P, CLEARANCE_REF) if world is not None else None
         node_cost[nodes] = cfg.clearance_weight * t_min[1:].mean() * margin_cost(cell, q_R, fixed, clearance)
     return LayeredGraph(q, ok, dims, lo, hi, wrap_axes, np.maximum(t_min, 1e-9), t_max, node_cost)
 

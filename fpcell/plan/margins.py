@@ -10,8 +10,9 @@ cost of a configuration is the mean of (1 − m)² over the terms, in [0, 1]:
   wrist centre inside a cylinder of the upper arm's length about axis 1 counts as close), all
   from ``fpcell.kinematics.singularity``;
 * planar 2R: |sin q2|;
-* with the arm's clearance given (``CollisionWorld.arm_part_clearance``: a lower bound of the
-  distance from the robot's links to the part), that distance over ``CLEARANCE_REF``.
+* with the arm's clearance given (``CollisionWorld.arm_clearance``: a lower bound of the
+  distance from the robot's moving links to the part, the positioner, the fixtures and the
+  environment), that distance over ``CLEARANCE_REF``.
 
 The positioner is left out: where it holds the part is the process's choice, not a clearance.
 """
