@@ -26,10 +26,10 @@ PLACEMENT_STEP = np.radians(30.0)  # the workspace is decomposed with the positi
 class PlyTransit:
     """A transit of the ply: its own waypoints q (k, J) rad — strictly between the two courses'
     end and start; from HOME, HOME first and the course start left out; to HOME, the course end
-    left out and HOME last — provisional times dt (k + 1,) s of its intervals (between courses:
-    the last one into the next course's start; from HOME: dt[i] into q[i + 1], the last into the
-    course start; to HOME: dt[0] from the course end into q[0]) and each interval's TCP speed cap
-    (k + 1,) m/s (inf = none)."""
+    left out and HOME last — and the provisional times dt (s) and TCP speed caps (m/s, inf =
+    none) of its intervals: k + 1 between courses (the last one into the next course's start), k
+    from HOME (dt[i] into q[i + 1], the last into the course start) or to HOME (dt[0] from the
+    course end into q[0])."""
 
     q: np.ndarray
     dt: np.ndarray
