@@ -19,6 +19,7 @@ two-state Viterbi pass). The result is never worse than the given order under th
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from fpcell.transit.config import Sequencing
 
@@ -136,18 +137,10 @@ def _allowed(mode: Sequencing, parity: int, position: int) -> np.ndarray:
 def _best_directions(C: np.ndarray, order: np.ndarray, mode: Sequencing) -> tuple[float, np.ndarray]:
     """The best directions (n,) bool for a fixed order under the mode, and their time."""
     n = len(order)
-    if mode is Sequencing.CHOSEN:  # Viterbi over (position, direction)
-        cost = np.zeros(2)
-        back = np.zeros((n, 2), dtype=int)
-        for p in range(1, n):
-            step = cost[:, None] + C[order[p - 1], :, order[p], :]  # (from d, to e)
-            back[p] = np.argmin(step, axis=0)
-            cost = step[back[p], np.arange(2)]
-        d = np.zeros(n, dtype=int)
-        d[-1] = int(np.argmin(cost))
-        for p in range(n - 1, 0, -1):
-            d[p - 1] = back[p, d[p]]
-        return float(cost.min()), d.astype(bool)
+    if mode is Sequencing.CHOSEN:
+        d = np.zeros(n, dtype=np.int64)
+        cost = _viterbi(C, np.asarray(order, dtype=np.int64), d)
+        return cost, d.astype(bool)
     best = None
     for parity in (0, 1):
         d = np.array([np.flatnonzero(_allowed(mode, parity, p))[0] for p in range(n)], dtype=bool)
@@ -155,6 +148,27 @@ def _best_directions(C: np.ndarray, order: np.ndarray, mode: Sequencing) -> tupl
         if best is None or t < best[0]:
             best = (t, d)
     return best
+
+
+@njit(cache=True)
+def _viterbi(C, order, d):
+    """Viterbi over (position, direction) for a fixed order (n,): the least time, the directions
+    into d (n,) (0 forward, 1 reversed; on a tie the lower direction)."""
+    n = len(order)
+    cost = np.zeros(2)
+    back = np.zeros((n, 2), dtype=np.int64)
+    for p in range(1, n):
+        new = np.empty(2)
+        for e in range(2):
+            from0 = cost[0] + C[order[p - 1], 0, order[p], e]
+            from1 = cost[1] + C[order[p - 1], 1, order[p], e]
+            back[p, e] = 1 if from1 < from0 else 0
+            new[e] = from1 if from1 < from0 else from0
+        cost = new
+    d[n - 1] = 1 if cost[1] < cost[0] else 0
+    for p in range(n - 1, 0, -1):
+        d[p - 1] = back[p, d[p]]
+    return min(cost[0], cost[1])
 
 
 def _exact(C: np.ndarray, mode: Sequencing) -> tuple[np.ndarray, np.ndarray]:
