@@ -49,6 +49,7 @@ test, so it is not thread-safe: parallelise with processes (e.g. forked after bu
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import fcl
 import numpy as np
@@ -234,36 +235,40 @@ class CollisionWorld:
         q_R (N, 6), q_P (N, nP). Each link's covering spheres against the part's surface distance
         bound and the other bodies' boxes (pairs that can never meet left out); a link whose
         bounding sphere is ``cap`` clear is not looked at closer."""
-        arm = self._arm_links
-        robot_side = ("robot", "head", "roller")
-        pairs = [(int(np.flatnonzero(arm == x)[0]), y)
-                 for a, b in zip(self._pa[self._can_meet].tolist(), self._pb[self._can_meet].tolist())
-                 for x, y in ((a, b), (b, a)) if x in arm and self._bodies[y].role not in robot_side]
-        obstacles = sorted({b for _, b in pairs})
-        link = np.array([l for l, _ in pairs], dtype=np.int64)
-        other = np.array([obstacles.index(b) for _, b in pairs], dtype=np.int64)
-        obstacles = np.array(obstacles, dtype=int)
-        sdf = self._sdf
-        # in the robot's base frame: links by their covering spheres and box centre in their robot
-        # frame (1..J); obstacles by their box frames in their carrier (a positioner frame, or
-        # the world: then already in the robot's base)
-        T_robot_world = se3.inv(self.cell.T_world_robot)
-        T_cb = np.concatenate([self._R_cb, self._t_cb[:, :, None]], axis=2)  # (S, 3, 4)
-        fixed = self._carrier[obstacles] == 0
-        T_o = T_cb[obstacles]
-        T_o[fixed] = (T_robot_world @ se3.make_T(self._R_cb[obstacles[fixed]], self._t_cb[obstacles[fixed]]))[:, :3]
-        spheres = (self._R_cb[arm, None] @ self._cover_c[arm][..., None])[..., 0] + self._t_cb[arm, None]
-        by_link = np.argsort(link, kind="stable")
+        k, sdf = self._clearance_pairs, self._sdf
+        T_robot_positioner = se3.inv(self.cell.T_world_robot) @ self.cell.T_world_positioner
         out = np.empty(len(q_R))
         for c in range(0, len(q_R), CLEARANCE_CHUNK):
             s = slice(c, c + CLEARANCE_CHUNK)
             F_R = self.cell.robot.chain.link_frames(q_R[s])
-            F_P = T_robot_world @ self.cell.T_world_positioner @ self.cell.positioner.chain.link_frames(q_P[s])
-            _clearance_kernel(F_R, self._carrier[arm], spheres, self._cover_r[arm], self._t_cb[arm], self._radius[arm],
-                              F_P, np.where(fixed, 0, self._carrier[obstacles] - self._nR), T_o,
-                              self._half[obstacles], obstacles == self._part, link[by_link], other[by_link], cap,
+            F_P = T_robot_positioner @ self.cell.positioner.chain.link_frames(q_P[s])
+            _clearance_kernel(F_R, k["carrier"], k["spheres"], k["cover_r"], k["centre"], k["radius"], F_P,
+                              k["frame_o"], k["T_o"], k["half_o"], k["is_part"], k["link"], k["other"], cap,
                               sdf.origin, sdf.cell, sdf.shape, sdf.bound, out[s])
         return out
+
+    @cached_property
+    def _clearance_pairs(self) -> dict[str, np.ndarray]:
+        """What ``arm_clearance`` checks, in the robot's base frame: the moving links (robot frame
+        index, covering spheres and box centre in it, radii), the bodies they are checked against
+        (positioner frame index, 0 = fixed; box frame in that frame or, fixed, in the robot's base;
+        half extents; the part) and the pairs (link, obstacle) by link."""
+        arm, robot_side = self._arm_links, ("robot", "head", "roller")
+        pairs = sorted(((int(np.flatnonzero(arm == x)[0]), y)
+                        for a, b in zip(self._pa[self._can_meet].tolist(), self._pb[self._can_meet].tolist())
+                        for x, y in ((a, b), (b, a)) if x in arm and self._bodies[y].role not in robot_side),
+                       key=lambda pair: pair[0])  # by link, in pair order within one
+        obstacles = np.array(sorted({b for _, b in pairs}), dtype=int)
+        fixed = self._carrier[obstacles] == 0
+        T_o = np.concatenate([self._R_cb, self._t_cb[:, :, None]], axis=2)[obstacles]  # (O, 3, 4)
+        T_o[fixed] = (se3.inv(self.cell.T_world_robot)
+                      @ se3.make_T(self._R_cb[obstacles[fixed]], self._t_cb[obstacles[fixed]]))[:, :3]
+        return {"carrier": self._carrier[arm], "cover_r": self._cover_r[arm], "centre": self._t_cb[arm],
+                "spheres": (self._R_cb[arm, None] @ self._cover_c[arm][..., None])[..., 0] + self._t_cb[arm, None],
+                "radius": self._radius[arm], "frame_o": np.where(fixed, 0, self._carrier[obstacles] - self._nR),
+                "T_o": T_o, "half_o": self._half[obstacles], "is_part": obstacles == self._part,
+                "link": np.array([l for l, _ in pairs], dtype=np.int64),
+                "other": np.searchsorted(obstacles, [b for _, b in pairs]).astype(np.int64)}
 
     def check_head_vs_part(self, T_part_flange, exact: bool = False) -> CollisionResult:
         """Head body vs part for flange poses T_part_flange (n, 4, 4) in the part frame — the
