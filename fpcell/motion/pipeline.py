@@ -160,13 +160,17 @@ def smooth_piece(cell: Cell, cfg: SmoothConfig, gcfg, world, plan: TrajectoryArt
         result = _attempt(cell, cfg, gcfg, world, plan, piece, label, method)
         if not result.verification.violations:
             return [result]
-    across = piece.course < 0 and np.isinf(plan.point_data["tcp_speed_max"][piece.index[1:]]).all()
-    if across and len(piece.index) > 2:
+    if _way_across(plan, piece) and len(piece.index) > 2:
         segments = [_attempt(cell, cfg, gcfg, world, plan, Piece(piece.index[k:k + 2], -1, True), label, "none")
                     for k in range(len(piece.index) - 1)]
         if not any(r.verification.violations for r in segments):
             return segments
     return [result]
+
+
+def _way_across(plan: TrajectoryArtefact, piece: Piece) -> bool:
+    """Whether the piece is a transit's way across (no interval with a TCP speed cap: no lift)."""
+    return piece.course < 0 and bool(np.isinf(plan.point_data["tcp_speed_max"][piece.index[1:]]).all())
 
 
 def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
@@ -189,7 +193,7 @@ def _attempt(cell, cfg, gcfg, world, plan, piece, label, method) -> PieceResult:
         q_P[[0, -1]] = q[[0, -1], n_r:]  # the planned ends: where the transits start and end
         res = apply_profile(cell, gcfg, world if cfg.collision else None, frames, q, int(branch[0]), q_P)
         q, status, departure = res.q, res.kept, res.departure
-    if not on_path and np.isinf(caps).all() and world is not None and cfg.collision:
+    if _way_across(plan, piece) and world is not None and cfg.collision:
         keep = shortcut(world, len(cell.robot.limits.names), q, SHORTCUT_STEP)  # a transit's way across: fewer knots, a shorter and faster motion
         q, frames, t, status, task, branch = (x[keep] for x in (q, frames, t, status, task, branch))
         caps = np.full(len(keep) - 1, np.inf)

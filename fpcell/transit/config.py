@@ -35,16 +35,14 @@ class TransitConfig:
     joint_search_samples: int
     sequencing: Sequencing
     exact_max_courses: int
-    home: tuple[float, ...] | None  # controller values (deg, mm for a linear axis), robot then positioner; None: none
 
 
-def _home(f: Fields) -> tuple[float, ...] | None:
-    """``home``: null, or a list of numbers (its length and values are checked against the cell
-    by ``transit.home.home_configuration``)."""
+def _check_home(f: Fields) -> None:
+    """``home``: null, or a list of numbers. Its length and values are checked against the cell,
+    and it is read, by ``transit.home.home_configuration``."""
     value = f.raw("home", None)
-    if value is None:
-        return None
-    return tuple(f.vector("home", len(value) if isinstance(value, list) and value else 1))
+    if value is not None:
+        f.vector("home", len(value) if isinstance(value, list) and value else 1)
 
 
 def transit_config(section: dict, source: str | SourceMap) -> TransitConfig:
@@ -67,8 +65,8 @@ def transit_config(section: dict, source: str | SourceMap) -> TransitConfig:
         max_replans=f.integer("max_replans", minimum=0, maximum=1000),
         joint_search_samples=f.integer("joint_search_samples", minimum=0, maximum=100_000),
         sequencing=Sequencing(f.string("sequencing", choices=tuple(s.value for s in Sequencing))),
-        exact_max_courses=f.integer("exact_max_courses", minimum=1, maximum=16),  # the DP has 2^n states
-        home=_home(f))
+        exact_max_courses=f.integer("exact_max_courses", minimum=1, maximum=16))  # the DP has 2^n states
+    _check_home(f)
     if cfg.max_cell < cfg.min_cell:
         f.fail(f"expected at least min_cell_mm ({cfg.min_cell * 1e3:g}), got {cfg.max_cell * 1e3:g}", "max_cell_mm")
     if cfg.retract_step > cfg.retract:
